@@ -76,6 +76,7 @@ fn fluid_properties<'a>(
         source: None,
         target: None,
         blocked: if gate_open { None } else { setup.gate.as_ref() },
+        drag: None,
     }
 }
 

@@ -7,8 +7,9 @@
 //! overlap; everything must stay small against the scales of the problem.
 //!
 //! The exchange kernel is the Gaussian of width 2 d (semi-resolved). With the cell kernel the
-//! same test fails: a grain at the free surface, on a coupling-cell boundary, falls at
-//! 3.5e-2 m/s (docs/cfddem.md, "Known limitations").
+//! same test fails: its fastest grain moves at 4.2e-3 m/s, 4× the dry bed's creep (3.5e-2 m/s
+//! before the fluid took the drag's reaction implicitly; docs/cfddem.md, "Known
+//! limitations").
 use grainlab::case::Case;
 use grainlab_dem::cfd::Immersed;
 use grainlab_dem::contact::{ContactLaw, NormalModel, RollingModel, TangentialModel};
@@ -63,11 +64,12 @@ impl WithLaw for Job<'_> {
     }
 }
 
-#[test]
-fn an_immersed_bed_at_rest_stays_at_rest() {
+/// The tiny column in water with the exchange kernel `kernel` (a TOML inline table) stays at
+/// rest.
+fn bed_at_rest(kernel: &str) {
     let text = include_str!("../../cases/test_collapse_tiny.toml")
         .replace("[column]", "[fluid]\nmedium = \"water\"\n\n[column]")
-        + "\n[coupling]\nkernel = { model = \"gaussian\", width = 4e-3 }\n";
+        + &format!("\n[coupling]\nkernel = {kernel}\n");
     let case = Case::from_toml(&text).unwrap();
     let (vmax, umax, excess, buoy, drag) = with_law(&case, Job(&case, true));
     let vdry = with_law(&case, Job(&case, false)).0;
@@ -89,4 +91,9 @@ fn an_immersed_bed_at_rest_stays_at_rest() {
     );
     assert!(buoy < 1e-2, "buoyancy off by {buoy}");
     assert!(drag < 1e-2, "drag/weight {drag}");
+}
+
+#[test]
+fn an_immersed_bed_at_rest_stays_at_rest() {
+    bed_at_rest("{ model = \"gaussian\", width = 4e-3 }");
 }

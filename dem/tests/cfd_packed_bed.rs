@@ -97,7 +97,7 @@ fn bed(drag: DragSpec, u_sup: f64) -> (f64, f64, f64) {
 
 #[test]
 fn fixed_bed_pressure_drop_against_ergun() {
-    for drag in [DragSpec::DiFelice {}, DragSpec::Beetstra {}] {
+    for drag in DragSpec::registry() {
         for u in [1e-3, 1e-2] {
             let (m, e, b) = bed(drag.clone(), u);
             println!(
@@ -107,7 +107,11 @@ fn fixed_bed_pressure_drop_against_ergun() {
             );
             // The coupled fluid carries exactly the drag law's bed balance.
             assert!((m - b).abs() < 1e-2 * b, "{drag:?} U = {u}: {m} vs {b}");
+            // Gidaspow's dense branch is Ergun's law: there the bed must give Ergun's drop.
+            // (The other laws miss Ergun by their own fits: docs/cfddem.md has the ratios.)
+            if drag == (DragSpec::Gidaspow {}) {
+                assert!((m / e - 1.0).abs() < 0.1, "U = {u}: {m} vs Ergun {e}");
+            }
         }
     }
-    // Against Ergun (not asserted: the laws miss it, docs/cfddem.md has the numbers).
 }

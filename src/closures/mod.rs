@@ -25,7 +25,9 @@
 //! - [`schiller_naumann::SchillerNaumann`] (`"schiller_naumann"`): the single-sphere law of
 //!   Schiller & Naumann (1933), without voidage correction (dilute suspensions);
 //! - [`beetstra::Beetstra`] (`"beetstra"`): Beetstra, van der Hoef & Kuipers (2007), fitted to
-//!   lattice-Boltzmann simulations of dense arrays.
+//!   lattice-Boltzmann simulations of dense arrays;
+//! - [`gidaspow::Gidaspow`] (`"gidaspow"`): Gidaspow (1994), Ergun (1952) below ε = 0.8 and
+//!   Wen & Yu (1966) above — the fluidised-bed engineering standard.
 //!
 //! A new law is a new file, a variant of [`DragSpec`], an arm in [`build`] and an entry in
 //! [`DragSpec::registry`] (the compiler asks for the last two); the registry-wide tests
@@ -37,6 +39,7 @@ use serde::Deserialize;
 
 pub mod beetstra;
 pub mod difelice;
+pub mod gidaspow;
 pub mod pressure_gradient;
 pub mod reference;
 pub mod scheme;
@@ -45,6 +48,7 @@ pub mod virtual_mass;
 
 pub use beetstra::Beetstra;
 pub use difelice::DiFelice;
+pub use gidaspow::Gidaspow;
 pub use scheme::SchemeSpec;
 pub use schiller_naumann::SchillerNaumann;
 
@@ -111,6 +115,9 @@ pub enum DragSpec {
     /// Beetstra, van der Hoef & Kuipers (2007), dense arrays ([`Beetstra`]).
     #[serde(rename = "beetstra")]
     Beetstra {},
+    /// Gidaspow (1994): Ergun below ε = 0.8, Wen–Yu above ([`Gidaspow`]).
+    #[serde(rename = "gidaspow")]
+    Gidaspow {},
 }
 
 impl Default for DragSpec {
@@ -126,11 +133,15 @@ impl DragSpec {
             DragSpec::DiFelice {},
             DragSpec::SchillerNaumann {},
             DragSpec::Beetstra {},
+            DragSpec::Gidaspow {},
         ];
         // A new variant makes this match non-exhaustive: add it to `all` above as well.
         for spec in &all {
             match spec {
-                DragSpec::DiFelice {} | DragSpec::SchillerNaumann {} | DragSpec::Beetstra {} => {}
+                DragSpec::DiFelice {}
+                | DragSpec::SchillerNaumann {}
+                | DragSpec::Beetstra {}
+                | DragSpec::Gidaspow {} => {}
             }
         }
         all
@@ -143,6 +154,7 @@ pub fn build(spec: &DragSpec) -> Box<dyn DragLaw> {
         DragSpec::DiFelice {} => Box::new(DiFelice),
         DragSpec::SchillerNaumann {} => Box::new(SchillerNaumann),
         DragSpec::Beetstra {} => Box::new(Beetstra),
+        DragSpec::Gidaspow {} => Box::new(Gidaspow),
     }
 }
 
@@ -226,13 +238,19 @@ mod tests {
     #[test]
     fn beta_is_continuous_in_the_reynolds_number() {
         // Relative jump of β over a 1e-6 relative step of Re stays ~1e-6 (no branch jumps),
-        // except at Schiller–Naumann's documented switch at Re = 1000.
+        // except at the documented switches to C_d = 0.44 at Re = 1000 (Schiller–Naumann's
+        // Re, Gidaspow's Wen–Yu side's Re_s = ε Re).
         for spec in DragSpec::registry() {
             let law = build(&spec);
             for eps in EPS {
                 for k in 0..400 {
                     let re = 10f64.powf(-4.0 + 0.02 * k as f64);
-                    if law.name() == "schiller_naumann" && (re - 1000.0).abs() < 1.0 {
+                    let switch = match law.name() {
+                        "schiller_naumann" => Some(re),
+                        "gidaspow" if eps >= gidaspow::SWITCH => Some(eps * re),
+                        _ => None,
+                    };
+                    if switch.is_some_and(|r| (r - 1000.0).abs() < 1.0) {
                         continue;
                     }
                     let (a, b) = (

@@ -3,12 +3,20 @@
 //! ```text
 //! u*  = uⁿ − Δt (uⁿ·∇)uⁿ                                   advection
 //! u*  += Δt (g + f/ρ_f − ∇pⁿ/ρ_f)                          acceleration
-//! ρ_f (u** − u*)/Δt = ∇·(2η D(u**))                       viscous_term
-//! ∇·(Δt/ρ_f ∇δp) = ∇·u** − s,  uⁿ⁺¹ = u** − Δt/ρ_f ∇δp    projection
+//! ρ_f (u** − u*)/Δt = ∇·(2η D(u**)) − K u**               viscous_term
+//! ∇·(Δt/ρ' ∇δp) = ∇·u** − s,  uⁿ⁺¹ = u** − Δt/ρ' ∇δp     projection
 //! pⁿ⁺¹ = pⁿ + δp
 //! ```
 //!
 //! with the `properties` (ρ, η, wall slip, sources) given by the caller for this step.
+//!
+//! K ≥ 0 (kg m⁻³ s⁻¹) is an optional linear drag per face ([`Properties::drag`]), taken
+//! implicitly (backward Euler, the Patankar treatment of a sink linear in the unknown): the
+//! viscous stage and the projection both see the face density ρ' = ρ_f + K Δt, so a drag that
+//! relaxes the flow faster than a step (K Δt/ρ_f ≫ 1, a packed bed) stays bounded and the
+//! pressure answers a divergence target through the drag resistance (Darcy) rather than
+//! through the fluid's inertia. The drag's other part (K times the velocity it pulls toward)
+//! is the caller's to put in the explicit `source`.
 use super::advection::{acceleration, advection, Forces};
 use super::boundary::{Blocked, Boundaries, Slip};
 use super::projection::{Projection, ProjectionInfo, ProjectionInput, ProjectionParams};
@@ -36,6 +44,9 @@ pub struct Properties<'a> {
     pub target: Option<&'a [f64]>,
     /// Faces closed by internal walls.
     pub blocked: Option<&'a Blocked>,
+    /// Implicit linear drag coefficient K on the x and z faces (kg m⁻³ s⁻¹): the momentum
+    /// equation gets −K u at the new time level.
+    pub drag: Option<(&'a [f64], &'a [f64])>,
 }
 
 impl<'a> Properties<'a> {
@@ -56,6 +67,7 @@ impl<'a> Properties<'a> {
             source: None,
             target: None,
             blocked: None,
+            drag: None,
         }
     }
 
@@ -181,7 +193,26 @@ impl Fluid {
             dt,
             &props.forces(&self.p, &rho_u, &rho_w),
         );
-        // viscous_term
+        // viscous_term, with the implicit drag folded into the face density
+        let (rho_u, rho_w) = match props.drag {
+            None => (rho_u, rho_w),
+            Some((ku, kw)) => {
+                let stiffen = |rho: &[f64], k: &[f64], v: &mut [f64]| -> Vec<f64> {
+                    rho.iter()
+                        .zip(k)
+                        .zip(v.iter_mut())
+                        .map(|((&r, &k), v)| {
+                            let r2 = r + k.max(0.0) * dt;
+                            *v *= r / r2;
+                            r2
+                        })
+                        .collect()
+                };
+                let ru = stiffen(&rho_u, ku, &mut v.u);
+                let rw = stiffen(&rho_w, kw, &mut v.w);
+                (ru, rw)
+            }
+        };
         let viscous = self.viscous.solve(
             &ViscousParams {
                 dt,

@@ -100,6 +100,73 @@ fn couette_error(nz: usize) -> f64 {
     })
 }
 
+/// Brinkman flow: the Poiseuille channel with an implicit linear drag K on every face,
+/// η u'' − K u + ρ G = 0, u(0) = u(H) = 0, whose solution is
+/// u(z) = (ρG/K) [1 − cosh(λ(z − H/2)) / cosh(λH/2)], λ = √(K/η).
+fn brinkman_error(nz: usize) -> f64 {
+    let (h, eta, rho, gx, k_drag) = (1.0, 0.5, 2.0, 3.0, 8.0);
+    let g = Grid2 {
+        nx: 4,
+        nz,
+        dx: 0.25,
+        dz: h / nz as f64,
+    };
+    let bc = Boundaries::periodic_channel();
+    let mut fluid = Fluid::new(&g, &bc).unwrap();
+    let rho_c = vec![rho; g.len()];
+    let eta_c = vec![eta; g.len()];
+    let eta_n = vec![eta; (g.nx + 1) * (g.nz + 1)];
+    let slip = Slip::no_slip(&g);
+    let ku = vec![k_drag; g.len_at(Location::FaceX)];
+    let kw = vec![k_drag; g.len_at(Location::FaceZ)];
+    let props = Properties {
+        drag: Some((&ku, &kw)),
+        ..Properties::new(&rho_c, &eta_c, &eta_n, &slip, (gx, 0.0))
+    };
+    steady(&mut fluid, &props, 50.0 * rho * h * h / eta, 6);
+    let lambda = (k_drag / eta).sqrt();
+    relative_error(&g, &fluid.vel, |z| {
+        rho * gx / k_drag * (1.0 - (lambda * (z - 0.5 * h)).cosh() / (0.5 * lambda * h).cosh())
+    })
+}
+
+#[test]
+fn brinkman_flow_with_implicit_drag_converges_at_second_order() {
+    assert_second_order("Brinkman", &[16, 32, 64, 128].map(brinkman_error));
+}
+
+#[test]
+fn a_stiff_implicit_drag_relaxes_without_overshoot() {
+    // Uniform flow in a periodic box with free-slip walls, no body force, K Δt/ρ = 1000:
+    // backward Euler gives u_n = u_0 / (1 + K Δt/ρ)^n exactly (explicit drag would give
+    // (1 − 1000)^n and blow up).
+    let g = Grid2 {
+        nx: 4,
+        nz: 3,
+        dx: 0.1,
+        dz: 0.1,
+    };
+    let bc = Boundaries::periodic_channel();
+    let mut fluid = Fluid::new(&g, &bc).unwrap();
+    fluid.vel.u.iter_mut().for_each(|u| *u = 0.2);
+    let (rho, k_drag, dt) = (1000.0, 1e6, 1.0);
+    let rho_c = vec![rho; g.len()];
+    let eta_c = vec![1e-3; g.len()];
+    let eta_n = vec![1e-3; (g.nx + 1) * (g.nz + 1)];
+    let slip = Slip::uniform(&g, 0.0);
+    let ku = vec![k_drag; g.len_at(Location::FaceX)];
+    let kw = vec![k_drag; g.len_at(Location::FaceZ)];
+    let props = Properties {
+        drag: Some((&ku, &kw)),
+        ..Properties::new(&rho_c, &eta_c, &eta_n, &slip, (0.0, 0.0))
+    };
+    steady(&mut fluid, &props, dt, 2);
+    let want = 0.2 / (1.0 + k_drag * dt / rho).powi(2);
+    for &u in &fluid.vel.u {
+        assert!((u - want).abs() < 1e-9 * want, "{u} vs {want}");
+    }
+}
+
 #[test]
 fn variable_viscosity_couette_converges_at_second_order() {
     assert_second_order("Couette", &[16, 32, 64, 128].map(couette_error));

@@ -29,6 +29,10 @@
 //!   equation: the seed's ∇·(2ηε D(u/ε)) where ε is uniform, times ε (Brinkman-type
 //!   weighting). In a packed bed the viscous stress is negligible against the drag (Darcy
 //!   number (d/L)² ≪ 1), so this choice does not enter the validations;
+//! - the reaction's implicit part (Patankar coupling, [`MomentumSource::drag`]): f = E − B u_f
+//!   with u_f = u/ε_f the new interstitial velocity, so s_f gets E/ε_f and the solver's
+//!   implicit drag K = B/ε_f² ([`grainlab::fluid::Properties::drag`]); with the explicit
+//!   coupling B = 0 and f is the reaction at the old velocity;
 //! - the divergence target s = −(εⁿ⁺¹ − εⁿ)/Δt_c per cell (the fluid continuity equation):
 //!   grains that leave a cell let fluid in.
 //!
@@ -156,10 +160,7 @@ impl VolumeAveragedFluid {
             solver: SolverParams::default(),
         };
         let rho_c = f.density();
-        let zero = MomentumSource {
-            x: vec![0.0; grid.len()],
-            z: vec![0.0; grid.len()],
-        };
+        let zero = MomentumSource::zeros(grid.len());
         let (sx, sz) = f.face_source(&zero);
         let props = Properties {
             rho: &rho_c,
@@ -170,6 +171,7 @@ impl VolumeAveragedFluid {
             source: Some((&sx, &sz)),
             target: None,
             blocked: None,
+            drag: None,
         };
         let solver = f.solver;
         f.fluid
@@ -212,6 +214,15 @@ impl VolumeAveragedFluid {
         (sx, sz)
     }
 
+    /// The implicit drag on the faces, K = B_f/ε_f² (kg m⁻³ s⁻¹) on the superficial velocity:
+    /// the reaction −B u_f = −B u/ε_f divided by ε_f as the rest of the equation.
+    fn face_drag(&self, f: &MomentumSource) -> (Vec<f64>, Vec<f64>) {
+        let (ix, iz) = self.inv_eps_faces();
+        let (bx, bz) = grainlab::fluid::face_densities(&self.fluid.grid, &self.fluid.bc, &f.drag);
+        let k = |b: Vec<f64>, i: Vec<f64>| b.iter().zip(&i).map(|(b, i)| b * i * i).collect();
+        (k(bx, ix), k(bz, iz))
+    }
+
     /// One fluid step of `dt` (s): the fluid fraction becomes `eps_new`, the divergence target
     /// is −(eps_new − ε)/dt, and `f` is the grains' reaction force density per cell.
     pub fn step(&mut self, eps_new: Vec<f64>, f: &MomentumSource, dt: f64) -> Result<StepInfo> {
@@ -243,6 +254,8 @@ impl VolumeAveragedFluid {
         self.eps = eps_new;
         let rho_c = self.density();
         let (sx, sz) = self.face_source(f);
+        let (kx, kz) = self.face_drag(f);
+        let implicit = f.drag.iter().any(|&b| b != 0.0);
         let props = Properties {
             rho: &rho_c,
             eta_centre: &self.eta_centre,
@@ -252,6 +265,7 @@ impl VolumeAveragedFluid {
             source: Some((&sx, &sz)),
             target: Some(&target),
             blocked: None,
+            drag: implicit.then_some((kx.as_slice(), kz.as_slice())),
         };
         let params = StepParams {
             dt,
@@ -368,10 +382,7 @@ mod tests {
             .map(|c| if c / g.nx < 5 { 0.4 } else { 1.0 })
             .collect();
         let mut f = VolumeAveragedFluid::new(&g, 1000.0, 1e-3, -9.81, eps.clone()).unwrap();
-        let zero = MomentumSource {
-            x: vec![0.0; g.len()],
-            z: vec![0.0; g.len()],
-        };
+        let zero = MomentumSource::zeros(g.len());
         for _ in 0..20 {
             f.step(eps.clone(), &zero, 1e-3).unwrap();
         }

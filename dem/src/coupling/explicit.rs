@@ -28,6 +28,11 @@ impl CouplingScheme for Explicit {
         Some(2.0)
     }
 
+    /// False: the fluid side is explicit too.
+    fn implicit_fluid_drag(&self) -> bool {
+        false
+    }
+
     fn name(&self) -> &'static str {
         "explicit"
     }

@@ -117,6 +117,9 @@ pub trait CouplingScheme: Send + Sync {
     /// The Δt β/m beyond which the scheme diverges for a drag linear in the slip, if any
     /// (quoted in the overflow error).
     fn stability_limit(&self) -> Option<f64>;
+    /// Whether the fluid takes the drag's reaction implicitly in its own velocity
+    /// ([`MomentumSource::drag`]), so that both sides of the exchange are implicit.
+    fn implicit_fluid_drag(&self) -> bool;
 }
 
 /// The scheme of a case: the one `match` over the registry of schemes.
@@ -136,6 +139,10 @@ struct GrainState {
     force: FluidForce,
     /// Δt_c β / m at the last update (the explicit scheme's stability number).
     stiffness: f64,
+    /// β (kg/s) at the last update.
+    beta: f64,
+    /// The interstitial fluid velocity the grain read at the last update (m/s).
+    fluid_velocity: V3,
 }
 
 /// Fluid properties and coupling options of a [`Coupler`].
@@ -347,6 +354,8 @@ impl Coupler {
             velocity: v,
             force,
             stiffness,
+            beta,
+            fluid_velocity: f.velocity,
         })
     }
 
@@ -398,7 +407,11 @@ impl Coupler {
     }
 
     /// The grains' momentum source on the fluid grid (N/m³) from the last update; see
-    /// [`source::momentum_source`].
+    /// [`source::exchange`]. With a scheme whose [`CouplingScheme::implicit_fluid_drag`] is
+    /// true the reaction −β_i (u_f − u*_i) of each grain is split into an explicit part
+    /// β_i u*_i (plus the added-mass reaction), u*_i its drag velocity, and the implicit part
+    /// −β_i u_f with u_f the fluid's new velocity; otherwise it is all explicit, with u_f the
+    /// velocity the grain read.
     pub fn momentum_source(
         &self,
         p: &Particles,
@@ -407,9 +420,18 @@ impl Coupler {
         slab_width: f64,
         form: PressureForm,
     ) -> MomentumSource {
-        let forces = self.forces();
-        let n = forces.len().min(p.len());
-        momentum_source(grid, kernel, slab_width, &p.x[..n], &forces[..n], form)
+        let n = self.state.len().min(p.len());
+        let state = &self.state[..n];
+        if !self.scheme.implicit_fluid_drag() {
+            let forces = self.forces();
+            return momentum_source(grid, kernel, slab_width, &p.x[..n], &forces[..n], form);
+        }
+        let explicit: Vec<V3> = state
+            .iter()
+            .map(|s| s.force.reaction(form) + s.fluid_velocity * s.beta)
+            .collect();
+        let beta: Vec<f64> = state.iter().map(|s| s.beta).collect();
+        source::exchange(grid, kernel, slab_width, &p.x[..n], &explicit, &beta)
     }
 }
 

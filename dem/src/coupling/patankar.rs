@@ -50,6 +50,11 @@ impl CouplingScheme for Patankar {
         None
     }
 
+    /// True: the fluid side is implicit too.
+    fn implicit_fluid_drag(&self) -> bool {
+        true
+    }
+
     fn name(&self) -> &'static str {
         "patankar"
     }

@@ -36,17 +36,79 @@ impl FluidForce {
     }
 }
 
-/// Momentum source density on the cells (N/m³), one value per cell along x and z.
+/// Momentum source density on the cells (N/m³): the grains' reaction on the fluid is
+///
+/// f = (x, z) − drag · u_f,
+///
+/// with u_f the interstitial fluid velocity at the new time level: (x, z) is explicit, `drag`
+/// (N s/m⁴, ≥ 0) the coefficient of the part the fluid takes implicitly (all zero when the
+/// whole reaction is explicit).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MomentumSource {
-    /// Along x.
+    /// Explicit part along x.
     pub x: Vec<f64>,
-    /// Along z.
+    /// Explicit part along z.
     pub z: Vec<f64>,
+    /// Implicit drag coefficient B = Σ_i β_i w_k(x_i)/W per cell.
+    pub drag: Vec<f64>,
+}
+
+impl MomentumSource {
+    /// No source on `cells` cells.
+    pub fn zeros(cells: usize) -> MomentumSource {
+        MomentumSource {
+            x: vec![0.0; cells],
+            z: vec![0.0; cells],
+            drag: vec![0.0; cells],
+        }
+    }
+}
+
+/// Σ_i q_i w_k(x_i) / W per cell k of `grid` (`positions` x and z only): a per-grain quantity
+/// spread with `kernel` into a per-volume density of the slab of width `slab_width` (m).
+/// Serial, in grain order: deterministic.
+pub fn per_volume(
+    grid: &Grid2,
+    kernel: &dyn Kernel,
+    slab_width: f64,
+    positions: &[V3],
+    q: &[f64],
+) -> Vec<f64> {
+    let xs: Vec<f64> = positions.iter().map(|p| p.x).collect();
+    let zs: Vec<f64> = positions.iter().map(|p| p.z).collect();
+    let mut out = vec![0.0; grid.len()];
+    deposit(grid, kernel, &xs, &zs, q, &mut out);
+    out.iter_mut().for_each(|o| *o /= slab_width);
+    out
+}
+
+/// Spreads the per-grain explicit forces `explicit` (N) and implicit drag coefficients
+/// `beta` (kg/s, empty for none) of the grains at `positions` onto `grid`.
+pub fn exchange(
+    grid: &Grid2,
+    kernel: &dyn Kernel,
+    slab_width: f64,
+    positions: &[V3],
+    explicit: &[V3],
+    beta: &[f64],
+) -> MomentumSource {
+    let component = |c: usize| {
+        let q: Vec<f64> = explicit.iter().map(|r| r[c]).collect();
+        per_volume(grid, kernel, slab_width, positions, &q)
+    };
+    MomentumSource {
+        x: component(0),
+        z: component(2),
+        drag: if beta.is_empty() {
+            vec![0.0; grid.len()]
+        } else {
+            per_volume(grid, kernel, slab_width, positions, beta)
+        },
+    }
 }
 
 /// Spreads the reactions of `forces` (one per grain at `positions`) onto `grid` with `kernel`,
-/// in a slab of width `slab_width` (m). Serial, in grain order: deterministic.
+/// in a slab of width `slab_width` (m), all explicit.
 pub fn momentum_source(
     grid: &Grid2,
     kernel: &dyn Kernel,
@@ -55,20 +117,8 @@ pub fn momentum_source(
     forces: &[FluidForce],
     form: PressureForm,
 ) -> MomentumSource {
-    let xs: Vec<f64> = positions.iter().map(|p| p.x).collect();
-    let zs: Vec<f64> = positions.iter().map(|p| p.z).collect();
     let reactions: Vec<V3> = forces.iter().map(|f| f.reaction(form)).collect();
-    let per_volume = |component: usize| {
-        let q: Vec<f64> = reactions.iter().map(|r| r[component]).collect();
-        let mut out = vec![0.0; grid.len()];
-        deposit(grid, kernel, &xs, &zs, &q, &mut out);
-        out.iter_mut().for_each(|o| *o /= slab_width);
-        out
-    };
-    MomentumSource {
-        x: per_volume(0),
-        z: per_volume(2),
-    }
+    exchange(grid, kernel, slab_width, positions, &reactions, &[])
 }
 
 #[cfg(test)]
