@@ -22,6 +22,18 @@ pub fn gravity() -> V3 {
 /// Grains of diameter `d` and density `rho_s` at `x`, at rest, in a periodic slab 0.01 m wide,
 /// with the given walls (glass-like Hertz contacts, e = 0.5, μ = 0.3).
 pub fn grains(x: Vec<V3>, d: f64, rho_s: f64, walls: Vec<Wall>, dt: f64) -> Dem {
+    grains_in_slab(x, d, rho_s, walls, dt, 0.01)
+}
+
+/// [`grains`] in a periodic slab of width `width` (m).
+pub fn grains_in_slab(
+    x: Vec<V3>,
+    d: f64,
+    rho_s: f64,
+    walls: Vec<Wall>,
+    dt: f64,
+    width: f64,
+) -> Dem {
     let n = x.len();
     let p = Particles::new(x, vec![0.5 * d; n], rho_s);
     let law = ContactLaw {
@@ -32,7 +44,7 @@ pub fn grains(x: Vec<V3>, d: f64, rho_s: f64, walls: Vec<Wall>, dt: f64) -> Dem 
         wall: Friction { mu: 0.3, mu_r: 0.0 },
     };
     let scene = Scene {
-        width: 0.01,
+        width,
         gravity: gravity(),
         walls,
     };

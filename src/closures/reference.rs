@@ -103,6 +103,26 @@ pub fn ergun_pressure_gradient(eps: f64, d: f64, rho_f: f64, eta: f64, u: f64) -
     150.0 * eta * phi * phi * u / (e3 * d * d) + 1.75 * rho_f * phi * u * u.abs() / (e3 * d)
 }
 
+/// Ergun's minimum fluidisation velocity (m/s, superficial) of a bed of fluid fraction `eps`:
+/// the U at which Ergun's pressure gradient ([`ergun_pressure_gradient`]) carries the bed's
+/// buoyant weight (1 − ε)(ρ_s − ρ_f) g, the positive root of
+/// 1.75 ρ_f U²/(ε³ d) + 150 η (1 − ε) U/(ε³ d²) = (ρ_s − ρ_f) g.
+pub fn ergun_minimum_fluidisation(
+    eps: f64,
+    d: f64,
+    rho_s: f64,
+    rho_f: f64,
+    eta: f64,
+    g: f64,
+) -> f64 {
+    let e3 = eps.powi(3);
+    let a = 1.75 * rho_f / (e3 * d);
+    let b = 150.0 * eta * (1.0 - eps) / (e3 * d * d);
+    let c = (rho_s - rho_f) * g;
+    // 2c / (b + √(b² + 4ac)): the stable form of the positive root.
+    2.0 * c / (b + (b * b + 4.0 * a * c).sqrt())
+}
+
 /// Wen & Yu (1966, AIChE J. 12:610) Reynolds number at minimum fluidisation,
 ///
 /// Re_mf = sqrt(33.7² + 0.0408 Ar) − 33.7,
@@ -172,6 +192,19 @@ mod tests {
             let u = terminal_velocity(&Stokes, d, rs, 1000.0, 1e-3, 1.0, GRAVITY);
             let exact = stokes_velocity(d, rs, 1000.0, 1e-3, GRAVITY).abs();
             assert!(((u - exact) / exact).abs() < 1e-14, "{u} vs {exact}");
+        }
+    }
+
+    #[test]
+    fn ergun_onset_carries_the_bed_weight() {
+        for (eps, d, eta) in [(0.4, 1e-3, 1e-3), (0.45, 2e-3, 1e-3), (0.42, 1e-4, 5e-2)] {
+            let u = ergun_minimum_fluidisation(eps, d, 2500.0, 1000.0, eta, 9.81);
+            let weight = (1.0 - eps) * 1500.0 * 9.81;
+            let dp = ergun_pressure_gradient(eps, d, 1000.0, eta, u);
+            assert!(
+                u > 0.0 && (dp / weight - 1.0).abs() < 1e-12,
+                "{u} {dp} {weight}"
+            );
         }
     }
 

@@ -53,6 +53,9 @@ pub struct Immersed {
     pub slab_width: f64,
     /// Time per stage.
     pub timing: Timing,
+    /// Fluid let in per cell (1/s, a divergence target: an imposed flow through a bed is
+    /// U/dz in the floor cells); `None` for a closed scene.
+    pub inflow: Option<Vec<f64>>,
     /// The previous interstitial velocity at the centres (for Du_f/Dt ≈ ∂u_f/∂t).
     previous: Option<(Vec<f64>, Vec<f64>)>,
     virtual_mass: bool,
@@ -103,16 +106,37 @@ impl Immersed {
         while every % k != 0 {
             k -= 1;
         }
-        Ok(Immersed {
+        Ok(Immersed::new(
             fluid,
-            coupler: Coupler::from_case(case)?,
+            Coupler::from_case(case)?,
             kernel,
-            steps: k,
-            slab_width: w,
+            k,
+            w,
+            case.coupling.virtual_mass(),
+        ))
+    }
+
+    /// The immersed state of a scene built by hand (validations): `steps` DEM steps per
+    /// coupling interval, slab width `slab_width` (m), with or without the added mass.
+    pub fn new(
+        fluid: VolumeAveragedFluid,
+        coupler: Coupler,
+        kernel: Box<dyn Kernel>,
+        steps: u64,
+        slab_width: f64,
+        virtual_mass: bool,
+    ) -> Immersed {
+        Immersed {
+            fluid,
+            coupler,
+            kernel,
+            steps,
+            slab_width,
             timing: Timing::default(),
+            inflow: None,
             previous: None,
-            virtual_mass: case.coupling.virtual_mass(),
-        })
+            virtual_mass,
+        }
     }
 
     /// The coupling grid.
@@ -177,14 +201,17 @@ impl Immersed {
             PressureForm::FluidFraction,
         );
         // fluid
-        self.fluid.step(eps, &f, dtc).map_err(|e| match e {
-            Error::NonFinite { what, location, .. } => Error::NonFinite {
-                what,
-                location,
-                time: sys.time,
-            },
-            e => e,
-        })?;
+        let inflow = self.inflow.as_deref();
+        self.fluid
+            .step_with_inflow(eps, &f, dtc, inflow)
+            .map_err(|e| match e {
+                Error::NonFinite { what, location, .. } => Error::NonFinite {
+                    what,
+                    location,
+                    time: sys.time,
+                },
+                e => e,
+            })?;
         let t3 = Instant::now();
         self.timing.coupling += (t1 - t0).as_secs_f64();
         self.timing.dem += (t2 - t1).as_secs_f64();

@@ -109,7 +109,8 @@ pub struct VolumeAveragedFluid {
     pub eps: Vec<f64>,
     /// The discrete hydrostatic pressure of the box (Pa), for the excess pore pressure.
     pub p_hydrostatic: Vec<f64>,
-    slip: Slip,
+    /// Wall slip of the fluid (no-slip by default).
+    pub slip: Slip,
     eta_centre: Vec<f64>,
     eta_corner: Vec<f64>,
     /// Whether momentum is advected.
