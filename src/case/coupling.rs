@@ -2,11 +2,12 @@
 //!
 //! | key | unit | default | meaning |
 //! |---|---|---|---|
-//! | `drag` | table | `{ model = "difelice" }` | drag law: `"difelice"`, `"schiller_naumann"` or `"beetstra"` ([`crate::closures`]) |
+//! | `drag` | table | `{ model = "difelice" }` | drag law: `"difelice"`, `"schiller_naumann"`, `"beetstra"` or `"gidaspow"` ([`crate::closures`]) |
 //! | `scheme` | text | `"patankar"` | `"patankar"` (semi-implicit drag, the seed's scheme) or `"explicit"` |
 //! | `kernel` | table | `{ model = "cell" }` | kernel of the exchange: `{ model = "cell" }` (unresolved) or `{ model = "gaussian", width }` (semi-resolved; width default one mean diameter) |
 //! | `coupling_interval` | s | automatic | time between two fluid steps (a whole number of DEM steps); automatic: as many DEM steps as the fluid's CFL step allows |
 //! | `virtual_mass` | bool | `false` | add the added-mass force, C_m = 1/2 |
+//! | `grid_spacing` | m | 3 mean diameters | side of the coupling (fluid) cells; at least the largest grain diameter (the model is unresolved: cells larger than the grains) |
 //!
 //! Every key is optional, so a dry case needs no table; but a key given without a fluid
 //! (`fluid.medium = "none"`) is refused, naming it.
@@ -32,7 +33,12 @@ pub struct Coupling {
     pub coupling_interval: Option<f64>,
     /// Whether the added-mass force (C_m = 1/2) acts (default false).
     pub virtual_mass: Option<bool>,
+    /// Side of the coupling cells (m); default [`DEFAULT_GRID_DIAMETERS`] mean diameters.
+    pub grid_spacing: Option<f64>,
 }
+
+/// Default coupling cell side in mean grain diameters.
+pub const DEFAULT_GRID_DIAMETERS: f64 = 3.0;
 
 /// Reads a [`KernelSpec`], refusing the keys that a kernel model does not take (serde lets
 /// an internally tagged unit variant such as `cell` swallow any key silently).
@@ -75,6 +81,11 @@ impl Coupling {
         self.virtual_mass.unwrap_or(false)
     }
 
+    /// The coupling cell side (m) for grains of mean diameter `d` (m).
+    pub fn grid_spacing(&self, d: f64) -> f64 {
+        self.grid_spacing.unwrap_or(DEFAULT_GRID_DIAMETERS * d)
+    }
+
     /// DEM steps per coupling step (≥ 1), for a DEM step `dem_dt` (s):
     /// - with `coupling_interval`: round(interval / dem_dt);
     /// - otherwise, with the fluid solver's largest stable step `fluid_dt` (s, its CFL step):
@@ -105,6 +116,7 @@ impl Coupling {
             kernel,
             coupling_interval,
             virtual_mass,
+            grid_spacing,
         } = self;
         for (set, key) in [
             (drag.is_some(), "coupling.drag"),
@@ -112,6 +124,7 @@ impl Coupling {
             (kernel.is_some(), "coupling.kernel"),
             (coupling_interval.is_some(), "coupling.coupling_interval"),
             (virtual_mass.is_some(), "coupling.virtual_mass"),
+            (grid_spacing.is_some(), "coupling.grid_spacing"),
         ] {
             if set {
                 keys.push(key);
@@ -133,6 +146,26 @@ impl Coupling {
         }
         if let Some(KernelSpec::Gaussian { width: Some(w) }) = self.kernel {
             positive("coupling.kernel.width", w)?;
+        }
+        if let Some(h) = self.grid_spacing {
+            positive("coupling.grid_spacing", h)?;
+            let d = case.grains.size.max_diameter();
+            if h < d {
+                return Err(Error::value(
+                    "coupling.grid_spacing",
+                    format!(
+                        "= {h:.3e} m is smaller than the largest grain ({d:.3e} m): unresolved CFD-DEM needs cells larger than the grains"
+                    ),
+                ));
+            }
+            for (what, extent) in [("length", case.domain.length), ("height", case.domain.height)] {
+                if h > extent {
+                    return Err(Error::value(
+                        "coupling.grid_spacing",
+                        format!("= {h:.3e} m is larger than domain.{what} ({extent:.3e} m)"),
+                    ));
+                }
+            }
         }
         if let Some(t) = self.coupling_interval {
             positive("coupling.coupling_interval", t)?;
@@ -187,7 +220,7 @@ mod tests {
         let c = Case::from_toml(&immersed(
             "drag = { model = \"beetstra\" }\nscheme = \"explicit\"\n\
              kernel = { model = \"gaussian\", width = 3e-3 }\ncoupling_interval = 1e-4\n\
-             virtual_mass = true\n",
+             virtual_mass = true\ngrid_spacing = 8e-3\n",
         ))
         .unwrap();
         let k = &c.coupling;
@@ -195,6 +228,8 @@ mod tests {
         assert_eq!(k.scheme(), SchemeSpec::Explicit);
         assert_eq!(k.kernel(), KernelSpec::Gaussian { width: Some(3e-3) });
         assert!(k.virtual_mass());
+        assert_eq!(k.grid_spacing(2e-3), 8e-3);
+        assert_eq!(Coupling::default().grid_spacing(2e-3), 6e-3);
         assert_eq!(k.steps_per_coupling(2e-5, Some(1.0)), 5);
     }
 
@@ -249,6 +284,18 @@ mod tests {
             "kernel = { model = \"gaussian\", width = 0.0 }\n",
         ));
         assert!(e.contains("coupling.kernel.width"), "{e}");
+        let e = err(&immersed("grid_spacing = 1e-3\n"));
+        assert!(
+            e.contains("coupling.grid_spacing") && e.contains("smaller than the largest grain"),
+            "{e}"
+        );
+        let e = err(&immersed("grid_spacing = 0.5\n"));
+        assert!(
+            e.contains("coupling.grid_spacing") && e.contains("larger than domain."),
+            "{e}"
+        );
+        let e = err(&immersed("grid_spacing = -1.0\n"));
+        assert!(e.contains("coupling.grid_spacing"), "{e}");
     }
 
     #[test]

@@ -349,9 +349,10 @@ fn check(case: &Case) {
             );
             println!("regime: {}", scales::regime(st, r));
             if g.density / rho < grainlab_dem::run::DENSE_FLUID_RATIO {
+                let h = case.coupling.grid_spacing(d);
                 println!(
-                    "coupling: unresolved CFD-DEM (volume-averaged fluid on cells of {} mean diameters, docs/cfddem.md)",
-                    grainlab_dem::cfd::coupled::GRID_SPACING_DIAMETERS
+                    "coupling: unresolved CFD-DEM (volume-averaged fluid on cells of {h:.3e} m = {:.2} mean diameters, coupling.grid_spacing; docs/cfddem.md)",
+                    h / d
                 );
             } else {
                 println!(

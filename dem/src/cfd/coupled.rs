@@ -22,9 +22,6 @@ use grainlab::kernel::{self, Kernel};
 use grainlab::{Error, Result};
 use std::time::Instant;
 
-/// Coupling grid spacing in mean grain diameters (cells larger than the grains).
-pub const GRID_SPACING_DIAMETERS: f64 = 3.0;
-
 /// Largest automatic coupling interval in DEM steps.
 pub const MAX_STEPS_PER_COUPLING: usize = 50;
 
@@ -78,7 +75,7 @@ impl Immersed {
         let grid = Grid2::try_new(
             case.domain.length,
             case.domain.height,
-            GRID_SPACING_DIAMETERS * d,
+            case.coupling.grid_spacing(d),
         )?;
         let kernel = kernel::build(&case.coupling.kernel(), d);
         let w = case.domain.width;
