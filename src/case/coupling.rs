@@ -158,7 +158,10 @@ impl Coupling {
                     ),
                 ));
             }
-            for (what, extent) in [("length", case.domain.length), ("height", case.domain.height)] {
+            for (what, extent) in [
+                ("length", case.domain.length),
+                ("height", case.domain.height),
+            ] {
                 if h > extent {
                     return Err(Error::value(
                         "coupling.grid_spacing",
