@@ -43,6 +43,15 @@ fn steady(fluid: &mut Fluid, props: &Properties, dt: f64, steps: usize) {
     }
 }
 
+/// Uniform density and viscosity (cells, cells, corners) on `g`.
+fn uniform(g: &Grid2, rho: f64, eta: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    (
+        vec![rho; g.len()],
+        vec![eta; g.len()],
+        vec![eta; (g.nx + 1) * (g.nz + 1)],
+    )
+}
+
 /// Plane Poiseuille flow driven by a body force G along x between no-slip walls at z = 0 and
 /// z = H, periodic in x: u(z) = ρ G z (H − z) / (2η).
 fn poiseuille_error(nz: usize) -> f64 {
@@ -55,9 +64,7 @@ fn poiseuille_error(nz: usize) -> f64 {
     };
     let bc = Boundaries::periodic_channel();
     let mut fluid = Fluid::new(&g, &bc).unwrap();
-    let rho_c = vec![rho; g.len()];
-    let eta_c = vec![eta; g.len()];
-    let eta_n = vec![eta; (g.nx + 1) * (g.nz + 1)];
+    let (rho_c, eta_c, eta_n) = uniform(&g, rho, eta);
     let slip = Slip::no_slip(&g);
     let props = Properties::new(&rho_c, &eta_c, &eta_n, &slip, (gx, 0.0));
     // Implicit Euler with Δt = 50 viscous times: each step divides the transient by ~ 500.
@@ -113,12 +120,12 @@ fn brinkman_error(nz: usize) -> f64 {
     };
     let bc = Boundaries::periodic_channel();
     let mut fluid = Fluid::new(&g, &bc).unwrap();
-    let rho_c = vec![rho; g.len()];
-    let eta_c = vec![eta; g.len()];
-    let eta_n = vec![eta; (g.nx + 1) * (g.nz + 1)];
+    let (rho_c, eta_c, eta_n) = uniform(&g, rho, eta);
     let slip = Slip::no_slip(&g);
-    let ku = vec![k_drag; g.len_at(Location::FaceX)];
-    let kw = vec![k_drag; g.len_at(Location::FaceZ)];
+    let (ku, kw) = (
+        vec![k_drag; g.len_at(Location::FaceX)],
+        vec![k_drag; g.len_at(Location::FaceZ)],
+    );
     let props = Properties {
         drag: Some((&ku, &kw)),
         ..Properties::new(&rho_c, &eta_c, &eta_n, &slip, (gx, 0.0))
@@ -150,12 +157,12 @@ fn a_stiff_implicit_drag_relaxes_without_overshoot() {
     let mut fluid = Fluid::new(&g, &bc).unwrap();
     fluid.vel.u.iter_mut().for_each(|u| *u = 0.2);
     let (rho, k_drag, dt) = (1000.0, 1e6, 1.0);
-    let rho_c = vec![rho; g.len()];
-    let eta_c = vec![1e-3; g.len()];
-    let eta_n = vec![1e-3; (g.nx + 1) * (g.nz + 1)];
+    let (rho_c, eta_c, eta_n) = uniform(&g, rho, 1e-3);
     let slip = Slip::uniform(&g, 0.0);
-    let ku = vec![k_drag; g.len_at(Location::FaceX)];
-    let kw = vec![k_drag; g.len_at(Location::FaceZ)];
+    let (ku, kw) = (
+        vec![k_drag; g.len_at(Location::FaceX)],
+        vec![k_drag; g.len_at(Location::FaceZ)],
+    );
     let props = Properties {
         drag: Some((&ku, &kw)),
         ..Properties::new(&rho_c, &eta_c, &eta_n, &slip, (0.0, 0.0))
