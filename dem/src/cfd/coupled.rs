@@ -13,10 +13,12 @@
 //!    Δt_c with ∇·u = −(εⁿ⁺¹ − εⁿ)/Δt_c.
 use super::{fluid_fraction, solid_fraction, VolumeAveragedFluid};
 use crate::contact::{NormalModel, RollingModel, TangentialModel};
+use crate::coupling::source::per_volume;
 use crate::coupling::{Coupler, GridFluid, PressureForm};
 use crate::particles::Particles;
 use crate::system::System;
 use grainlab::case::Case;
+use grainlab::closures::{self, DragInput, DragLaw};
 use grainlab::grid::Grid2;
 use grainlab::kernel::{self, Kernel};
 use grainlab::{Error, Result};
@@ -53,6 +55,9 @@ pub struct Immersed {
     /// Fluid let in per cell (1/s, a divergence target: an imposed flow through a bed is
     /// U/dz in the floor cells); `None` for a closed scene.
     pub inflow: Option<Vec<f64>>,
+    /// The porosity–pressure stability bound on the coupling interval (s) of the initial
+    /// packing, with the implicit scheme ([`porosity_pressure_bound`]); `None` if unbounded.
+    pub stability_bound: Option<f64>,
     /// The previous interstitial velocity at the centres (for Du_f/Dt ≈ ∂u_f/∂t).
     previous: Option<(Vec<f64>, Vec<f64>)>,
     virtual_mass: bool,
@@ -65,8 +70,10 @@ impl Immersed {
     ///
     /// Coupling interval: `coupling.coupling_interval` if given, else the fluid's CFL step
     /// ½ h / √(g H₀) (h the coupling cell, H₀ the column height: the collapse's velocity
-    /// scale), at most [`MAX_STEPS_PER_COUPLING`] DEM steps, then lowered to a divisor of
-    /// `every`; a given interval that does not divide `every` is refused, naming the key.
+    /// scale), at most [`MAX_STEPS_PER_COUPLING`] DEM steps and at most the
+    /// [`porosity_pressure_bound`] (Patankar; at least one DEM step), then lowered to a divisor
+    /// of `every`. A given interval that does not divide `every` is refused, naming the key; a
+    /// given interval above the bound is run as given (the bound is a conservative estimate).
     pub fn from_case(case: &Case, p: &Particles, dem_dt: f64, every: u64) -> Result<Immersed> {
         let (rho, eta) = case.fluid.properties().ok_or_else(|| {
             Error::value("fluid.medium", "is \"none\": an immersed run needs a fluid")
@@ -80,6 +87,20 @@ impl Immersed {
         let kernel = kernel::build(&case.coupling.kernel(), d);
         let w = case.domain.width;
         let eps = fluid_fraction(&solid_fraction(&grid, kernel.as_ref(), w, p));
+        let coupler = Coupler::from_case(case)?;
+        let bound = if coupler.implicit_drag() {
+            porosity_pressure_bound(
+                &grid,
+                kernel.as_ref(),
+                w,
+                p,
+                &eps,
+                &*closures::build(&case.coupling.drag()),
+                (rho, eta),
+            )
+        } else {
+            None
+        };
         let fluid = VolumeAveragedFluid::new(&grid, rho, eta, -grainlab::GRAVITY, eps)?;
         let h = grid.dx.min(grid.dz);
         let u_ref = (grainlab::GRAVITY * case.column.height).sqrt();
@@ -91,6 +112,9 @@ impl Immersed {
         } else {
             auto.min(MAX_STEPS_PER_COUPLING)
         } as u64;
+        if let (Some(b), None) = (bound, case.coupling.coupling_interval) {
+            k = k.min(((b / dem_dt).floor() as u64).max(1));
+        }
         k = k.clamp(1, every.max(1));
         if case.coupling.coupling_interval.is_some() && every % k != 0 {
             return Err(Error::value(
@@ -103,14 +127,9 @@ impl Immersed {
         while every % k != 0 {
             k -= 1;
         }
-        Ok(Immersed::new(
-            fluid,
-            Coupler::from_case(case)?,
-            kernel,
-            k,
-            w,
-            case.coupling.virtual_mass(),
-        ))
+        let mut im = Immersed::new(fluid, coupler, kernel, k, w, case.coupling.virtual_mass());
+        im.stability_bound = bound;
+        Ok(im)
     }
 
     /// The immersed state of a scene built by hand (validations): `steps` DEM steps per
@@ -131,6 +150,7 @@ impl Immersed {
             slab_width,
             timing: Timing::default(),
             inflow: None,
+            stability_bound: None,
             previous: None,
             virtual_mass,
         }
@@ -241,4 +261,67 @@ impl Immersed {
             v
         })
     }
+}
+
+/// The largest coupling interval (s) at which the porosity–pressure loop of the implicit
+/// coupling is stable for the grains `p` at rest (`None`: stable at any interval).
+///
+/// The fluid's divergence target is the change of ε the grains made over the *last* interval,
+/// and the pressure it sets drives the grains over the *next* one. A pressure increment δp
+/// moves the fluid (superficial flux, per unit gradient) by c_f = ε² Δt/(ε ρ_f + B Δt) and the
+/// grains by c_g = φ² Δt/(φ ρ_s + B Δt), B = Σ β w/W the cell's drag density (solid fraction
+/// φ = 1 − ε); the grain flux is what the fluid must answer one interval later, so a
+/// perturbation grows by the gain
+///
+/// G(Δt) = c_g/c_f = (φ/ε)² (ε ρ_f + B Δt)/(φ ρ_s + B Δt),
+///
+/// which runs from φρ_f/(ερ_s) at Δt → 0 to (φ/ε)² for B Δt ≫ ρ. Where φ > ε (dense beds,
+/// φ > 0.5) and the drag dominates the fluid's inertia, G > 1 beyond
+/// Δt* = (φ ρ_s − φ² ρ_f/ε)/((φ/ε)² − 1)/B. In water B Δt ≪ ρ_f for ms intervals; in a
+/// viscous liquid (St < 1) Δt* falls to the order of the DEM step (docs/cfddem.md). The bound is
+/// the smallest Δt* over the cells with φ > 0.05, β at zero slip; 0 if G(0) ≥ 1 somewhere.
+pub fn porosity_pressure_bound(
+    grid: &Grid2,
+    kernel: &dyn Kernel,
+    slab_width: f64,
+    p: &Particles,
+    eps: &[f64],
+    law: &dyn DragLaw,
+    (rho_f, eta): (f64, f64),
+) -> Option<f64> {
+    let beta: Vec<f64> = (0..p.len())
+        .map(|i| {
+            let e = kernel::interpolate(grid, kernel, eps, p.x[i].x, p.x[i].z).clamp(0.2, 1.0);
+            law.beta(&DragInput {
+                diameter: 2.0 * p.r[i],
+                fluid_density: rho_f,
+                viscosity: eta,
+                fluid_fraction: e,
+                slip: 0.0,
+            })
+        })
+        .collect();
+    let b = per_volume(grid, kernel, slab_width, &p.x, &beta);
+    let rho_s: f64 = if p.is_empty() {
+        0.0
+    } else {
+        (0..p.len()).map(|i| p.m[i] / p.volume(i)).sum::<f64>() / p.len() as f64
+    };
+    let mut bound: Option<f64> = None;
+    for (c, &e) in eps.iter().enumerate() {
+        let phi = 1.0 - e;
+        if phi <= 0.05 || b[c] <= 0.0 {
+            continue;
+        }
+        let (g0, ginf) = (phi * rho_f / (e * rho_s), (phi / e).powi(2));
+        let t = if g0 >= 1.0 {
+            0.0
+        } else if ginf <= 1.0 {
+            continue;
+        } else {
+            (phi * rho_s - phi * phi * rho_f / e) / (ginf - 1.0) / b[c]
+        };
+        bound = Some(bound.map_or(t, |x: f64| x.min(t)));
+    }
+    bound
 }

@@ -219,6 +219,11 @@ impl Coupler {
         self.scheme.name()
     }
 
+    /// Whether the scheme takes the drag implicitly ([`CouplingScheme::implicit_fluid_drag`]).
+    pub fn implicit_drag(&self) -> bool {
+        self.scheme.implicit_fluid_drag()
+    }
+
     /// The fluid force on each grain from the last [`Coupler::update`] (empty before).
     pub fn forces(&self) -> Vec<FluidForce> {
         self.state.iter().map(|s| s.force).collect()
