@@ -255,8 +255,8 @@ impl VolumeAveragedFluid {
         self.eps = eps_new;
         let rho_c = self.density();
         let (sx, sz) = self.face_source(f);
-        let (kx, kz) = self.face_drag(f);
-        let implicit = f.drag.iter().any(|&b| b != 0.0);
+        // The face coefficients only when the reaction has an implicit part.
+        let k = f.drag.iter().any(|&b| b != 0.0).then(|| self.face_drag(f));
         let props = Properties {
             rho: &rho_c,
             eta_centre: &self.eta_centre,
@@ -266,7 +266,7 @@ impl VolumeAveragedFluid {
             source: Some((&sx, &sz)),
             target: Some(&target),
             blocked: None,
-            drag: implicit.then_some((kx.as_slice(), kz.as_slice())),
+            drag: k.as_ref().map(|(x, z)| (x.as_slice(), z.as_slice())),
         };
         let params = StepParams {
             dt,
