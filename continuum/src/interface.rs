@@ -38,6 +38,9 @@ use grainlab::grid::{Grid2, Location};
 /// Fractions closer than this to 0 or 1 are transported upwind.
 const EPS: f64 = 1e-8;
 
+/// Below this material fraction a cell holds no grains worth a packing (φ_p = 0).
+const TRACE: f64 = 1e-12;
+
 /// ln cosh x without overflow.
 fn ln_cosh(x: f64) -> f64 {
     let a = x.abs();
@@ -70,6 +73,7 @@ fn sweep(
     grid: &Grid2,
     bc: &Boundaries,
     c: &mut [f64],
+    mut grains: Option<(&mut [f64], &GrainSplit)>,
     indicator: &[f64],
     vel: &Velocity,
     dt: f64,
@@ -84,6 +88,8 @@ fn sweep(
     };
     let periodic = along_x && bc.periodic_x();
     let mut line = vec![0.0; n_cells];
+    let mut grain_line = vec![0.0; n_cells];
+    let mut grain_flux = vec![0.0; n_cells + 1];
     let mut q = vec![0.0; n_cells + 1];
     let mut nu = vec![0.0; n_cells + 1];
     for l in 0..n_lines {
@@ -144,6 +150,41 @@ fn sweep(
             let k = cell(j);
             c[k] = line[j] - (q[j + 1] - q[j]) + indicator[k] * (nu[j + 1] - nu[j]);
         }
+        if let Some((g, split)) = grains.as_mut() {
+            // The grains go with the material at the packing φ_p = G/c of the donor cell.
+            for (j, v) in grain_line.iter_mut().enumerate() {
+                *v = g[cell(j)];
+            }
+            let packing = |j: usize| {
+                if line[j] > TRACE {
+                    (grain_line[j] / line[j]).min(1.0)
+                } else {
+                    0.0
+                }
+            };
+            for f in 0..=n_cells {
+                let donor = if q[f] > 0.0 {
+                    f as isize - 1
+                } else {
+                    f as isize
+                };
+                let donor = if periodic {
+                    donor.rem_euclid(n_cells as isize) as usize
+                } else if donor < 0 || donor >= n_cells as isize {
+                    grain_flux[f] = 0.0;
+                    continue;
+                } else {
+                    donor as usize
+                };
+                grain_flux[f] = q[f] * packing(donor);
+            }
+            for j in 0..n_cells {
+                let k = cell(j);
+                let stretch = nu[j + 1] - nu[j] - 0.5 * split.dilatation[k];
+                g[k] = grain_line[j] - (grain_flux[j + 1] - grain_flux[j])
+                    + split.indicator[k] * stretch;
+            }
+        }
     }
 }
 
@@ -158,9 +199,67 @@ pub fn advect(
     beta: f64,
     x_first: bool,
 ) {
+    advect_with_grains(grid, bc, c, None, vel, dt, beta, x_first);
+}
+
+/// The dilatation correction of the split transport of G (the grains' counterpart of
+/// c_ind): G_ind = c_ind φ_p and the dilatation Δt ∇·u of each cell, fixed for both sweeps.
+pub struct GrainSplit {
+    indicator: Vec<f64>,
+    dilatation: Vec<f64>,
+}
+
+/// [`advect`], and with `grains` the solid fraction G = c φ_p per cell carried with the
+/// material (the two-fluid model, where `vel` is the grain velocity and need not be
+/// divergence-free): through each face the volume q of material that [`advect`] moves, at the
+/// packing φ_p = G/c of its donor cell, and in each sweep the correction
+/// G_ind (Δν − Δt ∇·u/2), G_ind = c_ind φ_p: summed over the two sweeps it vanishes, so Σ G
+/// is conserved exactly through walls and the open top (which lets no grains through), and a
+/// full cell of uniform φ_p gets G − φ_p Δt ∇·u (Dφ/Dt = −φ ∇·u) without the splitting error
+/// φ_p Δν_x Δν_z that the plain fluxes leave where the flow stretches the cell along one
+/// direction and shortens it along the other.
+#[allow(clippy::too_many_arguments)]
+pub fn advect_with_grains(
+    grid: &Grid2,
+    bc: &Boundaries,
+    c: &mut [f64],
+    grains: Option<&mut [f64]>,
+    vel: &Velocity,
+    dt: f64,
+    beta: f64,
+    x_first: bool,
+) {
     let indicator: Vec<f64> = c.iter().map(|&v| if v > 0.5 { 1.0 } else { 0.0 }).collect();
+    let mut grains = grains.map(|g| {
+        let split = GrainSplit {
+            indicator: (0..g.len())
+                .map(|j| {
+                    let packing = if c[j] > TRACE {
+                        (g[j] / c[j]).min(1.0)
+                    } else {
+                        0.0
+                    };
+                    indicator[j] * packing
+                })
+                .collect(),
+            dilatation: (0..g.len())
+                .map(|j| dt * vel.divergence(grid, j % grid.nx, j / grid.nx))
+                .collect(),
+        };
+        (g, split)
+    });
     for along_x in [x_first, !x_first] {
-        sweep(grid, bc, c, &indicator, vel, dt, beta, along_x);
+        sweep(
+            grid,
+            bc,
+            c,
+            grains.as_mut().map(|(g, s)| (&mut **g, &*s)),
+            &indicator,
+            vel,
+            dt,
+            beta,
+            along_x,
+        );
     }
 }
 

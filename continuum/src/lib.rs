@@ -26,5 +26,6 @@ pub mod model;
 pub mod output;
 pub mod properties;
 pub mod run;
+pub mod two_fluid;
 
 pub use error::{Error, Result};

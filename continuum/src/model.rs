@@ -7,11 +7,14 @@
 //! interface    cⁿ⁺¹ from cⁿ and uⁿ⁺¹                       (interface::advect)
 //! ```
 //!
+//! or, for the two-fluid model ([`crate::two_fluid`]), with the stages `pore_pressure` and
+//! `grains` between `fluid` and `interface`, which then carries c and φ with u_s;
 //! with Δt = min(cfl / (max|u|/dx + max|w|/dz), max_dt) from uⁿ; the interface is sub-stepped
 //! if uⁿ⁺¹ is faster than the Courant limit 1/2 of its sweeps.
 use crate::error::{Error, Result};
 use crate::interface;
 use crate::properties::{self, Mixture, Properties, WallLaw};
+use crate::two_fluid::{self, PoreInfo, TwoFluid};
 use grainlab::fluid::{self, Blocked, Boundaries, Fluid, SolverParams, StepInfo, StepParams};
 use grainlab::grid::{Grid2, Location};
 use grainlab::rheology::Rheology;
@@ -59,6 +62,8 @@ pub struct StepReport {
     pub fluid: StepInfo,
     /// Interface sub-steps.
     pub interface_substeps: usize,
+    /// The pore-pressure stage (two-fluid model only).
+    pub pore: Option<PoreInfo>,
 }
 
 /// The fluid solver's view of the properties (the gate blocks its faces while closed).
@@ -96,6 +101,8 @@ pub struct Model {
     pub time: f64,
     /// Steps done.
     pub steps: u64,
+    /// The two-fluid part (`None`: the one-phase model).
+    pub two: Option<TwoFluid>,
     gate_open: bool,
 }
 
@@ -103,8 +110,27 @@ impl Model {
     /// The model at rest at t = 0 with the hydrostatic pressure of its initial state (gate
     /// closed).
     pub fn new(setup: Setup, config: Config) -> Result<Model> {
+        Model::build(setup, config, None)
+    }
+
+    /// The two-fluid model at rest at t = 0, its grains at the packing `packing` inside the
+    /// material (φ = c φ0), with the hydrostatic pressure of its initial state (gate closed).
+    pub fn two_fluid(
+        setup: Setup,
+        config: Config,
+        params: two_fluid::Params,
+        packing: f64,
+    ) -> Result<Model> {
+        let phi = setup.fraction.iter().map(|c| c * packing).collect();
+        let two = TwoFluid::new(&setup.grid, &setup.bc, params, phi, setup.gravity)
+            .map_err(|e| Error::solver(0.0, 0, e))?;
+        Model::build(setup, config, Some(two))
+    }
+
+    fn build(setup: Setup, config: Config, two: Option<TwoFluid>) -> Result<Model> {
         let fluid = Fluid::new(&setup.grid, &setup.bc).map_err(|e| Error::solver(0.0, 0, e))?;
         let mut m = Model {
+            two,
             props: Properties::new(&setup.grid),
             c: setup.fraction.clone(),
             gate_open: setup.gate.is_none(),
@@ -127,6 +153,21 @@ impl Model {
     }
 
     fn update_properties(&mut self) {
+        if let Some(t) = self.two.as_mut() {
+            t.properties(
+                &self.setup.grid,
+                &self.setup.bc,
+                &self.c,
+                &self.fluid.vel,
+                &self.fluid.p,
+                &self.config.rheology,
+                &self.config.mixture,
+                &self.config.walls,
+                self.setup.gravity,
+                &mut self.props,
+            );
+            return;
+        }
         properties::update(
             &self.setup.grid,
             &self.setup.bc,
@@ -144,7 +185,17 @@ impl Model {
     /// The time step the next step takes, at most `limit` (s).
     pub fn time_step(&self, limit: f64) -> f64 {
         let cfl = fluid::cfl_time_step(&self.setup.grid, &self.fluid.vel, self.config.cfl);
-        cfl.min(self.config.max_dt).min(limit)
+        let grains = self.two.as_ref().map_or(f64::INFINITY, |t| {
+            fluid::cfl_time_step(&self.setup.grid, &t.state.grains, self.config.cfl)
+        });
+        cfl.min(grains).min(self.config.max_dt).min(limit)
+    }
+
+    /// The velocity the grains move with: u_s (two-fluid) or the mixture's.
+    pub fn grain_velocity(&self) -> &fluid::Velocity {
+        self.two
+            .as_ref()
+            .map_or(&self.fluid.vel, |t| &t.state.grains)
     }
 
     /// One step of at most `limit` seconds.
@@ -169,25 +220,59 @@ impl Model {
             advect: true,
         };
         let props = fluid_properties(&self.props, &self.setup, self.gate_open);
+        let old = self.two.as_ref().map(|_| self.fluid.vel.clone());
         let info = self
             .fluid
             .step(&params, &props)
             .map_err(|e| Error::solver(self.time, self.steps, e))?;
+        // pore_pressure, grains
+        let mut pore = None;
+        if let (Some(t), Some(old)) = (self.two.as_mut(), old) {
+            let blocked = if self.gate_open {
+                None
+            } else {
+                self.setup.gate.as_ref()
+            };
+            let g = &self.setup.grid;
+            let r = t.pore_pressure(
+                g,
+                &self.setup.bc,
+                &self.c,
+                &old,
+                &self.fluid.vel,
+                &self.fluid.p,
+                &self.props.shear,
+                self.setup.gravity,
+                blocked,
+                dt,
+                &self.config.solver,
+            );
+            pore = Some(r.map_err(|e| Error::solver(self.time, self.steps, e))?);
+        }
         // interface
-        let rate = fluid::cfl_time_step(&self.setup.grid, &self.fluid.vel, 1.0);
+        let rate = fluid::cfl_time_step(&self.setup.grid, self.grain_velocity(), 1.0);
         let substeps = ((dt / (0.5 * rate)).ceil() as usize).max(1);
         let sub = dt / substeps as f64;
+        let vel = match &self.two {
+            Some(t) => &t.state.grains,
+            None => &self.fluid.vel,
+        };
+        let mut phi = self.two.as_ref().map(|t| t.state.phi.clone());
         for s in 0..substeps {
             let x_first = (self.steps as usize + s) % 2 == 0;
-            interface::advect(
+            interface::advect_with_grains(
                 &self.setup.grid,
                 &self.setup.bc,
                 &mut self.c,
-                &self.fluid.vel,
+                phi.as_deref_mut(),
+                vel,
                 sub,
                 self.config.sharpness,
                 x_first,
             );
+        }
+        if let (Some(t), Some(phi)) = (self.two.as_mut(), phi) {
+            t.state.phi = phi;
         }
         self.time += dt;
         self.steps += 1;
@@ -196,6 +281,7 @@ impl Model {
             dt,
             fluid: info,
             interface_substeps: substeps,
+            pore,
         })
     }
 
@@ -228,28 +314,47 @@ impl Model {
         Ok(())
     }
 
-    /// Grain mass per unit slab width (kg/m): ρ_g Σ c A.
-    pub fn grain_mass(&self) -> f64 {
-        self.config.mixture.rho_grains * self.c.iter().sum::<f64>() * self.setup.grid.cell_area()
+    /// The solid fraction per cell: φ (two-fluid) or φ0 c.
+    pub fn solid_fraction(&self) -> Vec<f64> {
+        match &self.two {
+            Some(t) => t.state.phi.clone(),
+            None => {
+                let phi0 = self.config.mixture.rho_grains / self.config.rheology.grain.density;
+                self.c.iter().map(|c| phi0 * c).collect()
+            }
+        }
     }
 
-    /// The grain velocity at the centre of each cell (the mixture's velocity).
+    /// Grain mass per unit slab width (kg/m): ρ_g Σ c A (one-phase), ρ_s Σ φ A (two-fluid).
+    pub fn grain_mass(&self) -> f64 {
+        let area = self.setup.grid.cell_area();
+        match &self.two {
+            Some(t) => t.params.grain_density * t.state.phi.iter().sum::<f64>() * area,
+            None => self.config.mixture.rho_grains * self.c.iter().sum::<f64>() * area,
+        }
+    }
+
+    /// The grain velocity at the centre of each cell (the mixture's for the one-phase model).
     pub fn centre_velocity(&self) -> (Vec<f64>, Vec<f64>) {
-        self.fluid.vel.centres(&self.setup.grid)
+        self.grain_velocity().centres(&self.setup.grid)
     }
 
     /// Kinetic and potential energy of the grains per unit slab width (J/m):
-    /// Σ ρ_g c (½|u|² , g z) A, with g the magnitude of gravity and z above the floor.
+    /// Σ m (½|u|² , g z), m = ρ_g c A (one-phase) or ρ_s φ A (two-fluid), g the magnitude of
+    /// gravity and z above the floor.
     pub fn energies(&self) -> (f64, f64) {
         let g = &self.setup.grid;
         let (u, w) = self.centre_velocity();
         let gmag = self.setup.gravity.0.hypot(self.setup.gravity.1);
-        let rho = self.config.mixture.rho_grains;
+        let (rho, fraction): (f64, &[f64]) = match &self.two {
+            Some(t) => (t.params.grain_density, &t.state.phi),
+            None => (self.config.mixture.rho_grains, &self.c),
+        };
         let (mut ek, mut ep) = (0.0, 0.0);
         for k in 0..g.nz {
             for i in 0..g.nx {
                 let j = g.idx(i, k);
-                let m = rho * self.c[j].clamp(0.0, 1.0) * g.cell_area();
+                let m = rho * fraction[j].clamp(0.0, 1.0) * g.cell_area();
                 ek += 0.5 * m * (u[j] * u[j] + w[j] * w[j]);
                 ep += m * gmag * g.zc(k);
             }

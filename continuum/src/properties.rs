@@ -184,46 +184,67 @@ pub fn update(
     gravity: (f64, f64),
     props: &mut Properties,
 ) {
+    props.shear = shear_rates(grid, bc, c, vel, props);
+    let m = mixture;
+    let grain = rheology.grain;
+    let phi = m.rho_grains / grain.density;
+    for cell in 0..grid.len() {
+        let shear = props.shear[cell];
+        let state = grain.state(p[cell], shear, phi, m.eta_fluid);
+        let eta_g = rheology.viscosity(&state).max(m.eta_min_grains);
+        let f = c[cell].clamp(0.0, 1.0);
+        props.rho[cell] = f * m.rho_grains + (1.0 - f) * m.rho_fluid;
+        props.eta[cell] = mix(m, f, eta_g);
+    }
+    props.eta_corner = corner_viscosity_harmonic(grid, bc, &props.eta);
+    wall_slip(grid, vel, p, &props.rho, gravity, walls, &mut props.slip);
+}
+
+/// The viscosity of a cell holding the fraction `f` of grains of viscosity `eta_g` and the
+/// rest of the ambient fluid, by the mixture's rule.
+pub fn mix(m: &Mixture, f: f64, eta_g: f64) -> f64 {
+    match m.mixing {
+        Mixing::Harmonic => 1.0 / (f / eta_g + (1.0 - f) / m.eta_fluid),
+        Mixing::Arithmetic => f * eta_g + (1.0 - f) * m.eta_fluid,
+    }
+}
+
+/// The grains' |γ̇| = sqrt(2 D_xx² + 2 D_zz² + γ_xz²) per cell (module doc), with the wall
+/// rule reading the previous `prev`.
+pub fn shear_rates(
+    grid: &Grid2,
+    bc: &Boundaries,
+    c: &[f64],
+    vel: &Velocity,
+    prev: &Properties,
+) -> Vec<f64> {
     let (nx, nz) = (grid.nx, grid.nz);
-    let gamma = corner_shear(grid, bc, vel, props);
+    let gamma = corner_shear(grid, bc, vel, prev);
     let u = |i: usize, k: usize| vel.u[grid.idx_at(Location::FaceX, i, k)];
     let w = |i: usize, k: usize| vel.w[grid.idx_at(Location::FaceZ, i, k)];
     let corner = |i: usize, k: usize| gamma[k * (nx + 1) + i];
     let weight = corner_weights(grid, bc, c);
-    let m = mixture;
-    let grain = rheology.grain;
-    let phi = m.rho_grains / grain.density;
+    let mut out = vec![0.0; grid.len()];
     for k in 0..nz {
         for i in 0..nx {
-            let cell = grid.idx(i, k);
             let dxx = (u(i + 1, k) - u(i, k)) / grid.dx;
             let dzz = (w(i, k + 1) - w(i, k)) / grid.dz;
             let gxz = grain_side_mean(
                 [(i, k), (i + 1, k), (i, k + 1), (i + 1, k + 1)]
                     .map(|(a, b)| (corner(a, b), weight[b * (nx + 1) + a])),
             );
-            let shear = (2.0 * dxx * dxx + 2.0 * dzz * dzz + gxz * gxz).sqrt();
-            let state = grain.state(p[cell], shear, phi, m.eta_fluid);
-            let eta_g = rheology.viscosity(&state).max(m.eta_min_grains);
-            let f = c[cell].clamp(0.0, 1.0);
-            props.shear[cell] = shear;
-            props.rho[cell] = f * m.rho_grains + (1.0 - f) * m.rho_fluid;
-            props.eta[cell] = match m.mixing {
-                Mixing::Harmonic => 1.0 / (f / eta_g + (1.0 - f) / m.eta_fluid),
-                Mixing::Arithmetic => f * eta_g + (1.0 - f) * m.eta_fluid,
-            };
+            out[grid.idx(i, k)] = (2.0 * dxx * dxx + 2.0 * dzz * dzz + gxz * gxz).sqrt();
         }
     }
-    props.eta_corner = corner_viscosity_harmonic(grid, bc, &props.eta);
-    wall_slip(grid, vel, p, &props.rho, gravity, walls, &mut props.slip);
+    out
 }
 
-/// The slip coefficients of the walls from the law, the wall pressures and the tangential
-/// velocities. The pressure on a wall is the hydrostatic extrapolation of the cell-centre
+/// The slip coefficients of the walls from the law, the wall pressures `p` (the grains'
+/// contact pressure) and the tangential velocities. The pressure on a wall is the hydrostatic extrapolation of the cell-centre
 /// pressure over the half cell, p_w = p⁺ + ρ |g_n| h/2 (g_n the gravity normal to the wall):
 /// without it a layer one cell thick would press on the floor with half its weight.
 #[allow(clippy::too_many_arguments)]
-fn wall_slip(
+pub fn wall_slip(
     grid: &Grid2,
     vel: &Velocity,
     p: &[f64],

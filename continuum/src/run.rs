@@ -12,7 +12,8 @@ use crate::error::Result;
 use crate::model::{Config, Model, Setup, StepReport};
 use crate::output::Remap;
 use crate::properties::{Mixture, WallLaw};
-use grainlab::case::{Case, Medium};
+use crate::two_fluid;
+use grainlab::case::Case;
 use grainlab::fluid::{Blocked, Boundaries, Boundary, SolverParams};
 use grainlab::grid::Grid2;
 use grainlab::io::layout::{self, Engine, Frame, Layout};
@@ -37,17 +38,42 @@ pub fn grid(case: &Case) -> Result<Grid2> {
     Ok(Grid2::try_new(case.domain.length, case.domain.height, h)?)
 }
 
-/// The ambient fluid (ρ_f, η_f) of a dry continuum run; an error for immersed cases.
+/// The ambient fluid (ρ_f, η_f) of a run: the case's, air when it has none (the case file
+/// refuses the one-phase model in a dense fluid: `continuum.phases.model`).
 pub fn ambient(case: &Case) -> Result<(f64, f64)> {
-    let (rho, eta) = case.fluid.properties().unwrap_or(AIR);
-    if case.fluid.medium != Medium::None && case.grains.density / rho < DRY_DENSITY_RATIO {
-        return Err(grainlab::Error::Unsupported(format!(
-            "fluid.medium = {:?} (density {rho} kg/m3): an immersed collapse needs the two-phase (mu(J), drag) model, which this build of continuum does not have; a dry mu(I) run would be wrong",
-            case.fluid.medium
-        ))
-        .into());
+    Ok(case.fluid.properties().unwrap_or(AIR))
+}
+
+/// The two-fluid physics of the case (`None` for the one-phase model).
+pub fn two_fluid_params(case: &Case) -> Result<Option<two_fluid::Params>> {
+    if !case.continuum.two_fluid(case) {
+        return Ok(None);
     }
-    Ok((rho, eta))
+    let (rho_f, eta_f) = ambient(case)?;
+    let spec = &case.continuum;
+    Ok(Some(two_fluid::Params {
+        drag: grainlab::closures::build(&case.coupling.drag()),
+        medium: two_fluid::Medium {
+            diameter: case.mean_diameter(),
+            fluid_density: rho_f,
+            fluid_viscosity: eta_f,
+        },
+        grain_density: case.grains.density,
+        contact_fraction: spec.contact_fraction(case),
+        dilatancy: rheology::build_dilatancy(&spec.dilatancy),
+        suspension: grainlab::closures::suspension::build(&spec.suspension_viscosity)?,
+    }))
+}
+
+/// The model of `case` at rest, the gate closed.
+pub fn model(case: &Case) -> Result<Model> {
+    let grid = grid(case)?;
+    let config = config(case, &grid)?;
+    let setup = collapse_setup(case, &grid)?;
+    match two_fluid_params(case)? {
+        Some(params) => Model::two_fluid(setup, config, params, case.column.packing),
+        None => Model::new(setup, config),
+    }
 }
 
 /// The settings of the case's model.
@@ -127,7 +153,9 @@ pub struct RunOptions {
     pub threads: usize,
     /// No progress bar.
     pub quiet: bool,
-    /// Write one line per step (time step, residuals, refinements) here.
+    /// Write one line per step (time step, residuals, refinements; for the two-fluid model
+    /// also the pore-pressure residual, refinements, active-set passes and cells without
+    /// contact pressure) here.
     pub log: Option<PathBuf>,
     /// Stop after this many steps (benchmarks); default: the case's end time.
     pub max_steps: Option<u64>,
@@ -162,13 +190,33 @@ pub struct RunInfo {
 
 /// Front and height of the model now, on the output grid.
 pub fn measures(case: &Case, remap: &Remap, out_grid: &Grid2, m: &Model) -> (f64, f64) {
-    let (u, w) = m.centre_velocity();
-    let f = remap.fields(&m.c, &u, &w, case.column.packing);
+    let f = grain_fields(remap, m);
     let phi0 = case.column.packing;
     (
         metrics::front_position(out_grid, &f.phi, phi0, case.mean_diameter()),
         metrics::max_height(out_grid, &f.phi, phi0),
     )
+}
+
+/// The grains' φ, u, w on the output grid.
+fn grain_fields(remap: &Remap, m: &Model) -> crate::output::OutputFields {
+    let (u, w) = m.centre_velocity();
+    match &m.two {
+        Some(t) => remap.fields(&t.state.phi, &u, &w, 1.0),
+        None => remap.fields(
+            &m.c,
+            &u,
+            &w,
+            m.config.mixture.rho_grains / m.config.rheology.grain.density,
+        ),
+    }
+}
+
+/// The layout a run of `case` writes.
+pub fn layout(case: &Case) -> Layout {
+    Layout::of(Engine::Continuum {
+        immersed: case.continuum.two_fluid(case),
+    })
 }
 
 /// The debug log of the steps (one line each).
@@ -207,9 +255,15 @@ impl StepLog {
     fn step(&mut self, m: &Model, r: &StepReport) -> Result<()> {
         let v = r.fluid.viscous.solve;
         let p = r.fluid.projection.solve;
+        let pore = r.pore.map_or(String::new(), |p| {
+            format!(
+                " {:.3e} {} {} {}",
+                p.solve.residual, p.solve.refinements, p.passes, p.fixed_cells
+            )
+        });
         let written = writeln!(
             self.file,
-            "{} {:.9e} {:.6e} {:.3e} {} {:.3e} {} {:.3e} {}",
+            "{} {:.9e} {:.6e} {:.3e} {} {:.3e} {} {:.3e} {}{pore}",
             m.steps,
             m.time,
             r.dt,
@@ -285,6 +339,21 @@ fn save_model(m: &Model, ck: &mut Checkpoint) {
     for (name, v) in arrays {
         ck.put_f64s(name, v.clone());
     }
+    if let Some(t) = &m.two {
+        let s = &t.state;
+        let arrays: [(&str, &Vec<f64>); 7] = [
+            ("two_phi", &s.phi),
+            ("two_q_u", &s.relative.u),
+            ("two_q_w", &s.relative.w),
+            ("two_us_u", &s.grains.u),
+            ("two_us_w", &s.grains.w),
+            ("two_p_excess", &s.p_excess),
+            ("two_dilation", &s.dilation),
+        ];
+        for (name, v) in arrays {
+            ck.put_f64s(name, v.clone());
+        }
+    }
     ck.put_f64("model_time", m.time);
     ck.put_u64("model_steps", m.steps);
 }
@@ -308,6 +377,21 @@ fn restore_model(m: &mut Model, ck: &Checkpoint) -> Result<()> {
     ];
     for (name, v) in arrays {
         *v = ck.f64s_of_len(name, v.len())?.to_vec();
+    }
+    if let Some(t) = m.two.as_mut() {
+        let s = &mut t.state;
+        let arrays: [(&str, &mut Vec<f64>); 7] = [
+            ("two_phi", &mut s.phi),
+            ("two_q_u", &mut s.relative.u),
+            ("two_q_w", &mut s.relative.w),
+            ("two_us_u", &mut s.grains.u),
+            ("two_us_w", &mut s.grains.w),
+            ("two_p_excess", &mut s.p_excess),
+            ("two_dilation", &mut s.dilation),
+        ];
+        for (name, v) in arrays {
+            *v = ck.f64s_of_len(name, v.len())?.to_vec();
+        }
     }
     m.time = ck.f64("model_time")?;
     m.steps = ck.u64("model_steps")?;
@@ -337,9 +421,7 @@ impl<'a> Simulation<'a> {
     /// The model of `case` at rest, gate removed, without output.
     fn build(case: &'a Case, opts: &'a RunOptions) -> Result<Simulation<'a>> {
         let grid = grid(case)?;
-        let config = config(case, &grid)?;
-        let setup = collapse_setup(case, &grid)?;
-        let mut model = Model::new(setup, config)?;
+        let mut model = model(case)?;
         model.open_gate();
         let out_grid = Grid2::new(case.domain.length, case.domain.height, case.grid_spacing());
         let mass0 = model.grain_mass();
@@ -376,7 +458,7 @@ impl<'a> Simulation<'a> {
         if !opts.no_output {
             let grid = sim.info.grid.unwrap_or(sim.out_grid);
             let attrs = attrs(case, case_text, &grid, &sim.model.config, opts.threads);
-            let layout = Layout::of(Engine::Continuum);
+            let layout = layout(case);
             sim.output = Some(Output::create(out, &attrs, &sim.out_grid, &layout, 0)?);
         }
         if let Some(p) = &opts.log {
@@ -400,7 +482,7 @@ impl<'a> Simulation<'a> {
             .into());
         }
         let mut sim = Simulation::build(case, opts)?;
-        let layout = Layout::of(Engine::Continuum);
+        let layout = layout(case);
         let (output, ck) = Output::resume(out, case_text, "continuum", &sim.out_grid, &layout)?;
         let stored = ck.u64s("max_steps")?.first().copied();
         if opts.max_steps.is_some() && opts.max_steps != stored {
@@ -500,13 +582,25 @@ impl<'a> Simulation<'a> {
         let Some(out) = self.output.as_mut() else {
             return Ok(measures(case, &self.remap, &self.out_grid, m));
         };
-        let (u, wv) = m.centre_velocity();
-        let f = self.remap.fields(&m.c, &u, &wv, case.column.packing);
+        let f = grain_fields(&self.remap, m);
         let phi0 = case.column.packing;
         let front = metrics::front_position(&self.out_grid, &f.phi, phi0, case.mean_diameter());
         let height = metrics::max_height(&self.out_grid, &f.phi, phi0);
         let (ek, ep) = m.energies();
         let width = case.domain.width;
+        let immersed = m.two.as_ref().map(|t| {
+            let g = &m.setup.grid;
+            let (uf, wf) = t.superficial_fluid(g, &m.setup.bc, &m.fluid.vel).centres(g);
+            let eps: Vec<f64> = t.state.phi.iter().map(|p| 1.0 - p).collect();
+            let p: Vec<f64> = t
+                .p_hydro
+                .iter()
+                .zip(&t.state.p_excess)
+                .map(|(h, e)| h + e)
+                .collect();
+            let fields = [&eps, &uf, &wf, &p, &t.state.p_excess].map(|x| self.remap.mean(x));
+            (t.basal_excess(g, case.column.length), fields)
+        });
         let mut frame = Frame::at(m.time);
         let series = [ek * width, ep * width, front, height];
         for (v, x) in layout::CONTINUUM_SERIES.iter().zip(series) {
@@ -514,6 +608,12 @@ impl<'a> Simulation<'a> {
         }
         for (v, x) in layout::CONTINUUM_FIELDS.iter().zip([&f.phi, &f.u, &f.w]) {
             frame.field(v.name, x);
+        }
+        if let Some((basal, fields)) = &immersed {
+            frame.series(layout::IMMERSED_SERIES[0].name, *basal);
+            for (v, x) in layout::IMMERSED_FIELDS.iter().zip(fields) {
+                frame.field(v.name, x);
+            }
         }
         let mut ck = Checkpoint::new();
         save_model(m, &mut ck);

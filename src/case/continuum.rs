@@ -18,10 +18,18 @@
 //! # "none" | "pailha_pouliquen2009" (k, phi_c): for the two-fluid model (issue 10), which
 //! # the one-phase continuum is not; it refuses anything but "none"
 //! dilatancy = { model = "none" }
+//! # "one_phase" (grains + ambient fluid, one velocity: the dry model) | "two_fluid"
+//! # (grains and interstitial fluid, drag and pore pressure: docs/two-fluid.md); default:
+//! # two_fluid when the fluid is dense (immersed), one_phase otherwise
+//! phases = { model = "two_fluid", contact_fraction = 0.5 }
+//! # the interstitial fluid's viscosity where the grains are apart (two_fluid only):
+//! # "einstein1906" | "batchelor_green1972" | "krieger_dougherty1959" (phi_m)
+//! suspension_viscosity = { model = "krieger_dougherty1959", phi_m = 0.63 }
 //! walls = { model = "coulomb", creep_speed = 1e-3 }
 //! solver = { tolerance = 1e-9, max_refinements = 3 }
 //! ```
 use super::{positive, Case};
+use crate::closures::suspension::SuspensionSpec;
 use crate::error::{Error, Result};
 use crate::rheology::spec::{DilatancySpec, FrictionSpec, Mixing, RegularisationSpec, WallSpec};
 use serde::Deserialize;
@@ -55,6 +63,12 @@ pub struct Continuum {
     /// the two-fluid model (issue 10); the one-phase continuum refuses anything but `none`.
     #[serde(default)]
     pub dilatancy: DilatancySpec,
+    /// One velocity for grains and ambient fluid, or two phases (`one_phase`, `two_fluid`);
+    /// default: `two_fluid` when the fluid is dense ([`Continuum::two_fluid`]).
+    pub phases: Option<PhasesSpec>,
+    /// The suspension viscosity of the two-fluid model where the grains are apart.
+    #[serde(default)]
+    pub suspension_viscosity: SuspensionSpec,
     /// How the viscosity is kept finite where the shear rate vanishes (`cap`,
     /// `bercovier_engelman`, `none`), whatever the friction law.
     #[serde(default)]
@@ -65,6 +79,36 @@ pub struct Continuum {
     /// Linear-solver tolerances.
     #[serde(default)]
     pub solver: SolverSpec,
+}
+
+/// The phases of the continuum (`[continuum] phases = { model = "..." }`).
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+pub enum PhasesSpec {
+    /// Grains and ambient fluid as one mixture with one velocity, the grains at the fixed
+    /// packing `column.packing` (Lagrée, Staron & Popinet 2011): the dry model.
+    OnePhase {},
+    /// Grains and interstitial fluid as two phases: solid fraction, grain and fluid
+    /// velocities, pore pressure and dilatancy (docs/two-fluid.md).
+    TwoFluid {
+        /// Solid fraction of the granular material at and above which its grains form a
+        /// contact network (carry a contact pressure and dilate per the dilatancy law);
+        /// below it the grains are a suspension without contact pressure. Default 0.5.
+        contact_fraction: Option<f64>,
+    },
+}
+
+impl PhasesSpec {
+    /// Default contact fraction of the two-fluid model.
+    pub const DEFAULT_CONTACT_FRACTION: f64 = 0.5;
+
+    /// The model name in the case file.
+    pub fn model(&self) -> &'static str {
+        match self {
+            PhasesSpec::OnePhase {} => "one_phase",
+            PhasesSpec::TwoFluid { .. } => "two_fluid",
+        }
+    }
 }
 
 /// Tolerances of the sparse solves.
@@ -123,6 +167,38 @@ impl Continuum {
     /// THINC steepness β.
     pub fn sharpness(&self) -> f64 {
         self.sharpness.unwrap_or(Self::DEFAULT_SHARPNESS)
+    }
+
+    /// The phases a run of `case` uses: the case's `phases`, else `two_fluid` when its
+    /// fluid is dense (ρ_s/ρ_f below [`crate::twophase::DENSE_FLUID_RATIO`]), else
+    /// `one_phase`.
+    pub fn phases(&self, case: &Case) -> PhasesSpec {
+        self.phases
+            .unwrap_or_else(|| match case.fluid.properties() {
+                Some((rho, _))
+                    if case.grains.density / rho < crate::twophase::DENSE_FLUID_RATIO =>
+                {
+                    PhasesSpec::TwoFluid {
+                        contact_fraction: None,
+                    }
+                }
+                _ => PhasesSpec::OnePhase {},
+            })
+    }
+
+    /// Whether a run of `case` uses the two-fluid model.
+    pub fn two_fluid(&self, case: &Case) -> bool {
+        matches!(self.phases(case), PhasesSpec::TwoFluid { .. })
+    }
+
+    /// The contact fraction of the two-fluid model (its default when not given).
+    pub fn contact_fraction(&self, case: &Case) -> f64 {
+        match self.phases(case) {
+            PhasesSpec::TwoFluid {
+                contact_fraction: Some(f),
+            } => f,
+            _ => PhasesSpec::DEFAULT_CONTACT_FRACTION,
+        }
     }
 
     /// Check the table's values against the rest of the case.
@@ -187,13 +263,58 @@ impl Continuum {
             ));
         }
         self.dilatancy.validate()?;
-        if self.dilatancy != DilatancySpec::None {
+        let two_fluid = self.two_fluid(case);
+        if self.dilatancy != DilatancySpec::None && !two_fluid {
             return Err(Error::value(
                 "continuum.dilatancy.model",
                 format!(
-                    "= \"{}\" needs the solid fraction to evolve, which the one-phase continuum (one velocity, phi fixed at column.packing) does not do: the closure is for the two-fluid model (issue 10); use \"none\"",
+                    "= \"{}\" needs the solid fraction to evolve, which the one-phase continuum (one velocity, phi fixed at column.packing) does not do: use phases = {{ model = \"two_fluid\" }} or \"none\"",
                     self.dilatancy.model()
                 ),
+            ));
+        }
+        self.suspension_viscosity
+            .validate_at("continuum.suspension_viscosity")?;
+        if let Some(PhasesSpec::TwoFluid {
+            contact_fraction: Some(f),
+        }) = self.phases
+        {
+            if !(f > 0.0 && f <= case.column.packing) {
+                return Err(Error::value(
+                    "continuum.phases.contact_fraction",
+                    format!(
+                        "= {f} must lie in (0, column.packing = {}]: the column must start as a contact network",
+                        case.column.packing
+                    ),
+                ));
+            }
+        }
+        if two_fluid {
+            let law = crate::closures::suspension::build(&self.suspension_viscosity)?;
+            let contact = self.contact_fraction(case);
+            if let Some(phi_m) = law.jamming_fraction().filter(|&m| m <= contact) {
+                return Err(Error::value(
+                    "continuum.suspension_viscosity.phi_m",
+                    format!(
+                        "= {phi_m} is at or below the contact fraction {contact} (continuum.phases.contact_fraction): the suspension viscosity, read up to the contact fraction, would be infinite"
+                    ),
+                ));
+            }
+        }
+        if let (false, Some((rho, _))) = (two_fluid, case.fluid.properties()) {
+            if case.grains.density / rho < crate::twophase::DENSE_FLUID_RATIO {
+                return Err(Error::value(
+                    "continuum.phases.model",
+                    format!(
+                        "= \"one_phase\" in a fluid of {rho} kg/m3: an immersed collapse needs the two-fluid model (drag, pore pressure); a one-phase mu(I) run would be wrong: use \"two_fluid\""
+                    ),
+                ));
+            }
+        }
+        if two_fluid && case.fluid.properties().is_none() {
+            return Err(Error::value(
+                "continuum.phases.model",
+                "= \"two_fluid\" needs an interstitial fluid, and fluid.medium = \"none\" has none; use \"one_phase\" or fluid.medium = \"air\"",
             ));
         }
         self.regularisation.validate()?;
@@ -366,6 +487,51 @@ output_interval = 0.01
         ] {
             let e = with(table).unwrap_err().to_string();
             assert!(e.contains(word), "{table}: {e}");
+        }
+    }
+
+    /// The phases: one_phase for a dry case and two_fluid for an immersed one by default; the
+    /// two-fluid model takes the dilatancy closure; impossible settings name their key.
+    #[test]
+    fn phases_default_by_medium_and_bad_settings_name_their_key() {
+        let c = Case::from_toml(BASE).unwrap();
+        assert!(!c.continuum.two_fluid(&c));
+        let water = format!("{BASE}\n[fluid]\nmedium = \"water\"\n");
+        let c = Case::from_toml(&water).unwrap();
+        assert!(c.continuum.two_fluid(&c));
+        let wet = |table: &str| Case::from_toml(&format!("{water}\n[continuum]\n{table}\n"));
+        let c = wet("dilatancy = { model = \"pailha_pouliquen2009\", k = 4.0 }").unwrap();
+        assert_eq!(c.continuum.contact_fraction(&c), 0.5);
+        let c = wet("phases = { model = \"two_fluid\", contact_fraction = 0.55 }").unwrap();
+        assert_eq!(c.continuum.contact_fraction(&c), 0.55);
+        for (case, key) in [
+            (
+                wet("phases = { model = \"two_fluid\", contact_fraction = 0.7 }"),
+                "continuum.phases.contact_fraction",
+            ),
+            (
+                wet("phases = { model = \"two_fluid\", contact_fraction = 0.3 }\nsuspension_viscosity = { model = \"krieger_dougherty1959\", phi_m = 0.3 }"),
+                "continuum.suspension_viscosity.phi_m",
+            ),
+            (
+                with("phases = { model = \"two_fluid\" }"),
+                "continuum.phases.model",
+            ),
+            (
+                wet("phases = { model = \"one_phase\" }"),
+                "continuum.phases.model",
+            ),
+            (
+                wet("phases = { model = \"three_fluid\" }"),
+                "three_fluid",
+            ),
+            (
+                wet("phases = { model = \"two_fluid\", contact = 0.5 }"),
+                "contact",
+            ),
+        ] {
+            let e = case.unwrap_err().to_string();
+            assert!(e.contains(key), "{key}: {e}");
         }
     }
 

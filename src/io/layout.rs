@@ -17,6 +17,7 @@
 //! | cfddem with `output.particles` | [`PARTICLES`] | px … radius |
 //! | cfddem, immersed | [`IMMERSED_SERIES`], [`IMMERSED_FIELDS`] | basal excess pore pressure; ε, uf, wf, p, p_excess |
 //! | continuum | [`CONTINUUM_SERIES`], [`CONTINUUM_FIELDS`] | the DEM's names, measured on the continuum |
+//! | continuum, two-fluid (immersed) | also [`IMMERSED_SERIES`], [`IMMERSED_FIELDS`] | as cfddem immersed, from the computational grid |
 //!
 //! The continuum's series and fields carry the DEM's names (a comparison reads both files
 //! alike) with long names saying how the continuum measures them.
@@ -284,7 +285,10 @@ pub enum Engine {
         immersed: bool,
     },
     /// `continuum`.
-    Continuum,
+    Continuum {
+        /// The two-fluid model of an immersed run: the fluid's fields as cfddem's.
+        immersed: bool,
+    },
 }
 
 /// The data variables of one run file, in the order they are defined.
@@ -310,7 +314,13 @@ impl Layout {
                 }
                 g
             }
-            Engine::Continuum => vec![&CONTINUUM_SERIES, &CONTINUUM_FIELDS],
+            Engine::Continuum { immersed } => {
+                let mut g: Vec<&[Variable]> = vec![&CONTINUUM_SERIES, &CONTINUUM_FIELDS];
+                if immersed {
+                    g.extend([&IMMERSED_SERIES[..], &IMMERSED_FIELDS[..]]);
+                }
+                g
+            }
         };
         Layout {
             variables: groups.concat(),
@@ -386,7 +396,8 @@ mod tests {
                 particles: false,
                 immersed: false,
             },
-            Engine::Continuum,
+            Engine::Continuum { immersed: false },
+            Engine::Continuum { immersed: true },
         ] {
             let l = Layout::of(engine);
             let mut names: Vec<&str> = l.variables().iter().map(|v| v.name).collect();
@@ -403,7 +414,7 @@ mod tests {
             immersed: false
         })
         .has_particles());
-        assert!(!Layout::of(Engine::Continuum).has_particles());
+        assert!(!Layout::of(Engine::Continuum { immersed: false }).has_particles());
     }
 
     #[test]
@@ -413,6 +424,9 @@ mod tests {
             immersed: false,
         });
         let names = |l: &Layout| -> Vec<&str> { l.variables().iter().map(|v| v.name).collect() };
-        assert_eq!(names(&dem), names(&Layout::of(Engine::Continuum)));
+        assert_eq!(
+            names(&dem),
+            names(&Layout::of(Engine::Continuum { immersed: false }))
+        );
     }
 }

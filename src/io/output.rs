@@ -194,7 +194,7 @@ mod tests {
     fn a_resumed_output_is_the_uninterrupted_one() {
         let _serial = serial();
         let dir = tempfile::tempdir().unwrap();
-        let layout = Layout::of(Engine::Continuum);
+        let layout = Layout::of(Engine::Continuum { immersed: false });
         let whole = dir.path().join("whole.nc");
         let mut out = Output::create(&whole, &attrs(), &grid(), &layout, 0).unwrap();
         (0..5).for_each(|n| write(&mut out, n));

@@ -264,6 +264,13 @@ impl Rheology {
             .viscosity(self.friction.as_ref(), &clipped(state))
     }
 
+    /// η (Pa s) of another friction law `law` (e.g. this one with dilatancy,
+    /// [`pailha_pouliquen2009::Dilated`]) under this regularisation, clipped as for
+    /// [`Rheology::viscosity`].
+    pub fn viscosity_with(&self, law: &dyn FrictionLaw, state: &State) -> f64 {
+        self.regularisation.viscosity(law, &clipped(state))
+    }
+
     /// μ and η at `state` (clipped as for [`Rheology::viscosity`]).
     pub fn evaluate(&self, state: &State) -> Response {
         let s = clipped(state);

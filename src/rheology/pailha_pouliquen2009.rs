@@ -82,12 +82,70 @@ impl Dilatancy {
         state.shear_rate.abs() * self.tan_psi(state)
     }
 
+    /// ∂(∇·u_s)/∂p_s at `state` (1/(Pa s), ≤ 0): how fast the dilation rate falls as the
+    /// contact pressure rises. With dI_m/dp_s = −I_m/(2 p_s) (I ∝ p_s^(−½), J ∝ p_s^(−1)),
+    /// ∂φ_eq/∂p_s = φ_c I_m / (2√2 p_s (1 + I_m/√2)²) and the derivative is −|γ̇| K ∂φ_eq/∂p_s;
+    /// 0 where p_s ≤ 0 (φ_eq = 0 there, whatever p_s) or at rest. The two-fluid model's
+    /// pore-pressure stage takes the dilatancy implicitly with it (Newton).
+    pub fn dilation_rate_slope(&self, state: &State) -> f64 {
+        let p = state.pressure;
+        let i_m = state.mixed_number();
+        if p <= 0.0 || !i_m.is_finite() || state.shear_rate == 0.0 {
+            return 0.0;
+        }
+        let a = 1.0 + i_m * std::f64::consts::FRAC_1_SQRT_2;
+        let dphi_eq = self.phi_c * i_m / (2.0 * std::f64::consts::SQRT_2 * p * a * a);
+        -state.shear_rate.abs() * self.k * dphi_eq
+    }
+
     /// A one-line description with its constants.
     pub fn describe(&self) -> String {
         format!(
             "dilatancy tan psi = K (phi - phi_eq), phi_eq = phi_c/(1 + sqrt(I_m^2/2)), K = {}, phi_c = {} (Pailha & Pouliquen 2009)",
             self.k, self.phi_c
         )
+    }
+}
+
+/// A friction law with the dilatancy closure added, μ_eff = max(μ(X) + tan ψ, 0), as a
+/// [`FrictionLaw`] the regularisations can read (they call [`FrictionLaw::shear_stress`]):
+/// what the two-fluid continuum evaluates in its granular cells. μ_eff is clipped at 0 where a
+/// very loose packing (tan ψ < −μ) would make the friction negative.
+#[derive(Debug, Clone, Copy)]
+pub struct Dilated<'a> {
+    /// The steady friction law μ(X).
+    pub law: &'a dyn FrictionLaw,
+    /// The dilatancy closure.
+    pub dilatancy: &'a Dilatancy,
+}
+
+impl FrictionLaw for Dilated<'_> {
+    fn number(&self) -> super::Number {
+        self.law.number()
+    }
+
+    fn mu_at(&self, x: f64) -> f64 {
+        self.law.mu_at(x)
+    }
+
+    fn dmu_dx(&self, x: f64) -> f64 {
+        self.law.dmu_dx(x)
+    }
+
+    fn static_friction(&self) -> f64 {
+        self.law.static_friction()
+    }
+
+    fn describe(&self) -> String {
+        format!("{} + {}", self.law.describe(), self.dilatancy.describe())
+    }
+
+    fn needs_fluid_viscosity(&self) -> bool {
+        self.law.needs_fluid_viscosity()
+    }
+
+    fn mu(&self, state: &State) -> f64 {
+        self.dilatancy.friction(self.law, state).max(0.0)
     }
 }
 
@@ -123,6 +181,53 @@ mod tests {
             mu_2: GLASS_MU_2,
             i0: GLASS_I0,
         }
+    }
+
+    /// The slope of the dilation rate in p_s is its centred finite difference, in the
+    /// viscous, mixed and inertial regimes.
+    #[test]
+    fn dilation_rate_slope_is_its_derivative() {
+        for (p, d, eta) in [(40.0, 225e-6, 12e-3), (400.0, 2e-3, 1e-3), (5.0, 1e-3, 0.0)] {
+            let s = State {
+                pressure: p,
+                diameter: d,
+                fluid_viscosity: eta,
+                ..state(0.6)
+            };
+            let h = 1e-5 * p;
+            let rate = |p: f64| DIL.dilation_rate(&State { pressure: p, ..s });
+            let fd = (rate(p + h) - rate(p - h)) / (2.0 * h);
+            let slope = DIL.dilation_rate_slope(&s);
+            assert!(
+                slope < 0.0 && (slope / fd - 1.0).abs() < 1e-6,
+                "{slope} vs {fd}"
+            );
+        }
+        assert_eq!(
+            DIL.dilation_rate_slope(&state(0.6).with_shear_rate(0.0)),
+            0.0
+        );
+        let free = State {
+            pressure: 0.0,
+            ..state(0.6)
+        };
+        assert_eq!(DIL.dilation_rate_slope(&free), 0.0);
+    }
+
+    /// The wrapped law's shear stress is (μ + tan ψ) p_s, clipped at 0.
+    #[test]
+    fn dilated_law_adds_tan_psi_to_the_stress() {
+        let law = glass();
+        let d = Dilated {
+            law: &law,
+            dilatancy: &DIL,
+        };
+        let s = state(0.62);
+        let want = (law.mu(&s) + DIL.tan_psi(&s)) * s.pressure;
+        assert!((d.shear_stress(&s) - want).abs() < 1e-12 * want);
+        let very_loose = state(0.3);
+        assert!(law.mu(&very_loose) + DIL.tan_psi(&very_loose) < 0.0);
+        assert_eq!(d.mu(&very_loose), 0.0);
     }
 
     #[test]

@@ -2,6 +2,7 @@
 use clap::{Args, Parser, Subcommand};
 use grainlab::case::Case;
 use grainlab::rheology::barker2015;
+use grainlab::scales;
 use grainlab_continuum::run::{self, RunInfo, RunOptions};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -188,5 +189,66 @@ fn check(case: &Case) -> CliResult {
     );
     println!("walls: {:?}", config.walls);
     println!("{}", barker2015::report(config.rheology.friction.as_ref()));
+    check_phases(case, &config, dt)
+}
+
+/// The phases, the scene numbers and, for the two-fluid model, its closures and the drag
+/// relaxation time against the time step `dt`.
+fn check_phases(case: &Case, config: &grainlab_continuum::model::Config, dt: f64) -> CliResult {
+    let (rho_f, eta_f) = (config.mixture.rho_fluid, config.mixture.eta_fluid);
+    let rho_s = case.grains.density;
+    let d = case.mean_diameter();
+    let shear = (grainlab::GRAVITY / case.column.height).sqrt();
+    let st = scales::stokes_number(rho_s, shear, d, eta_f);
+    let r = scales::density_ratio(rho_s, rho_f);
+    println!(
+        "scene: St = rho_s gamma d^2/eta_f = {st:.3e} (gamma = sqrt(g/H0) = {shear:.2} 1/s), r = sqrt(rho_s/rho_f) = {r:.3}; regime: {}",
+        scales::regime(st, r)
+    );
+    let Some(p) = run::two_fluid_params(case)? else {
+        println!("phases: one_phase (grains and ambient fluid with one velocity, packing fixed at column.packing)");
+        return Ok(());
+    };
+    println!(
+        "phases: two_fluid (docs/two-fluid.md); contact network at packing >= {}; drag: {}; suspension viscosity: {}",
+        p.contact_fraction,
+        p.drag.name(),
+        p.suspension.describe()
+    );
+    match &p.dilatancy {
+        Some(dil) => {
+            let phi_eq = dil.equilibrium_fraction_at(0.0);
+            let sense = if case.column.packing > phi_eq {
+                "denser than phi_c: dilates when sheared, sucks fluid in (negative excess pore pressure)"
+            } else if case.column.packing < phi_eq {
+                "looser than phi_c: compacts when sheared, expels fluid (positive excess pore pressure)"
+            } else {
+                "at phi_c"
+            };
+            println!(
+                "dilatancy: {}; column.packing = {} is {sense}",
+                dil.describe(),
+                case.column.packing
+            );
+        }
+        None => println!(
+            "dilatancy: none (the packing changes only by settling and compaction without shear)"
+        ),
+    }
+    let phi0 = case.column.packing;
+    let law = p.drag.as_ref();
+    let tau_f = p.medium.relaxation_time(law, phi0);
+    let beta = p.medium.drag_per_volume(law, phi0, 0.0);
+    let tau_s = phi0 * rho_s / beta;
+    let m = p.medium.mobility(law, phi0, 0.0, f64::INFINITY);
+    println!(
+        "drag at phi0 = {phi0}: beta = {beta:.3e} kg/m3/s; relaxation times: fluid (1 - phi) rho_f/beta = {tau_f:.3e} s, grains phi rho_s/beta = {tau_s:.3e} s; permeability eta_f (1 - phi)^2/beta = {:.3e} m2",
+        eta_f * m
+    );
+    println!(
+        "time step: dt ~ {dt:.3e} s = {:.2e} fluid relaxation times (drag and relative inertia implicit: not a stability bound; the {} regime of the relative motion)",
+        dt / tau_f,
+        if dt > tau_f { "Darcy" } else { "inertial" }
+    );
     Ok(())
 }
