@@ -387,3 +387,46 @@ fn bagnold_profile_of_a_saturated_layer() {
         "seepage {coarse:?} {fine:?}"
     );
 }
+
+/// Rondon, Pouliquen & Aussillous (2011)'s contrast, on their scene
+/// (cases/collapse_rondon_{loose,dense}.toml) coarsened to 8 cells per L0 and cut at 0.3 s:
+/// the loose column (φ0 = 0.55 < φ_c) compacts, expels liquid and runs (positive basal excess
+/// pore pressure), the dense one (φ0 = 0.60 > φ_c) dilates, sucks liquid in and creeps
+/// (negative); the loose front is ahead. docs/two-fluid.md has the full runs.
+#[test]
+fn rondon_loose_expels_and_runs_dense_sucks_and_creeps() {
+    let run = |kind: &str| {
+        let text =
+            std::fs::read_to_string(common::case_path(&format!("collapse_rondon_{kind}.toml")))
+                .unwrap();
+        let text = text
+            .replace("resolution = 24", "resolution = 8")
+            .replace("grid_spacing = 2.5e-3", "grid_spacing = 7.5e-3");
+        let case = Case::from_toml(&text).unwrap();
+        let mut m = grainlab_continuum::run::model(&case).unwrap();
+        m.open_gate();
+        while m.time < 0.3 {
+            m.step(0.3 - m.time).unwrap();
+        }
+        let t = m.two.as_ref().unwrap();
+        let p_b = t.basal_excess(&m.setup.grid, case.column.length);
+        let g = &m.setup.grid;
+        let phi = &t.state.phi;
+        // The farthest cell holding grains at half the initial packing or more.
+        let front = (0..g.len())
+            .filter(|&j| phi[j] >= 0.5 * case.column.packing)
+            .map(|j| g.xc(j % g.nx) + 0.5 * g.dx)
+            .fold(0.0_f64, f64::max);
+        (p_b, (front - case.column.length) / case.column.length)
+    };
+    let (loose, dense) = (run("loose"), run("dense"));
+    println!(
+        "at 0.3 s: loose p_b {:.1} Pa, runout {:.3}; dense p_b {:.1} Pa, runout {:.3}",
+        loose.0, loose.1, dense.0, dense.1
+    );
+    assert!(loose.0 > 0.0 && dense.0 < 0.0, "{loose:?} {dense:?}");
+    assert!(
+        loose.1 > 2.0 * dense.1.max(0.0) && loose.1 > 0.5,
+        "{loose:?} {dense:?}"
+    );
+}
