@@ -247,7 +247,7 @@ impl Model {
                 dt,
                 &self.config.solver,
             );
-            pore = Some(r.map_err(|e| Error::solver(self.time, self.steps, e))?);
+            pore = Some(r.map_err(|e| TwoFluid::failure(g, &e, self.time))?);
         }
         // interface
         let rate = fluid::cfl_time_step(&self.setup.grid, self.grain_velocity(), 1.0);
@@ -310,6 +310,28 @@ impl Model {
         }
         if let Some(j) = self.fluid.vel.w.iter().position(|v| !v.is_finite()) {
             return bad("velocity w", format!("z face ({}, {})", j % g.nx, j / g.nx));
+        }
+        if let Some(t) = &self.two {
+            let s = &t.state;
+            let cell = |j: usize| format!("cell ({}, {})", j % g.nx, j / g.nx);
+            if let Some(j) = s.phi.iter().position(|v| !v.is_finite()) {
+                return bad("solid fraction", cell(j));
+            }
+            if let Some(j) = s.p_excess.iter().position(|v| !v.is_finite()) {
+                return bad("excess pore pressure", cell(j));
+            }
+            if let Some(j) = s.grains.u.iter().position(|v| !v.is_finite()) {
+                return bad(
+                    "grain velocity u",
+                    format!("x face ({}, {})", j % ni, j / ni),
+                );
+            }
+            if let Some(j) = s.grains.w.iter().position(|v| !v.is_finite()) {
+                return bad(
+                    "grain velocity w",
+                    format!("z face ({}, {})", j % g.nx, j / g.nx),
+                );
+            }
         }
         Ok(())
     }

@@ -590,7 +590,7 @@ impl<'a> Simulation<'a> {
         let width = case.domain.width;
         let immersed = m.two.as_ref().map(|t| {
             let g = &m.setup.grid;
-            let (uf, wf) = t.superficial_fluid(g, &m.setup.bc, &m.fluid.vel).centres(g);
+            let (uf, wf) = t.superficial_fluid(g, &m.setup.bc).centres(g);
             let eps: Vec<f64> = t.state.phi.iter().map(|p| 1.0 - p).collect();
             let p: Vec<f64> = t
                 .p_hydro

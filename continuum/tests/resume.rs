@@ -8,8 +8,9 @@ use std::path::Path;
 
 const BIN: &str = env!("CARGO_BIN_EXE_continuum");
 
-#[test]
-fn a_killed_continuum_run_resumes_bit_for_bit() {
+/// Kills and resumes a run of the tiny collapse, shortened and with `extra` appended to its
+/// case file.
+fn kill_and_resume_tiny(extra: &str) {
     let _serial = serial();
     let dir = tempfile::tempdir().unwrap();
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -17,8 +18,22 @@ fn a_killed_continuum_run_resumes_bit_for_bit() {
         .unwrap()
         .replace("end_time = 0.1", "end_time = 0.06")
         .replace("output_interval = 0.02", "output_interval = 0.003")
-        + "\n[continuum]\nresolution = 8\n";
+        + extra;
     let case = dir.path().join("case.toml");
     std::fs::write(&case, text).unwrap();
     kill_resume_compare(BIN, &case, &[], dir.path(), 4, |_| {});
+}
+
+#[test]
+fn a_killed_continuum_run_resumes_bit_for_bit() {
+    kill_and_resume_tiny("\n[continuum]\nresolution = 8\n");
+}
+
+/// The two-fluid model: the same case immersed in water, with μ(I_m) and dilatancy (the
+/// checkpoint also holds φ, the Darcy flux, the grain velocity and the pore pressure).
+#[test]
+fn a_killed_two_fluid_run_resumes_bit_for_bit() {
+    kill_and_resume_tiny(
+        "\n[fluid]\nmedium = \"water\"\n\n[continuum]\nresolution = 8\nfriction = { model = \"trulsson2012\" }\ndilatancy = { model = \"pailha_pouliquen2009\", k = 4.0 }\n",
+    );
 }

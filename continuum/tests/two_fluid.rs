@@ -239,7 +239,8 @@ fn immersed_collapse_conserves_each_phase() {
 }
 
 /// The dry limit: `collapse_dry_small` through the two-fluid model gives the one-phase
-/// model's runout within 3 % (both at 8 cells per L0, to keep the test short), in an ambient
+/// model's runout within 3 % (both at 8 cells per L0 and to 0.6 s, to keep the test short),
+/// in an ambient
 /// of air's viscosity and 1e-3 of its density. Not in air itself: the one-phase model counts
 /// the ambient's hydrostatic pressure ρ_f g (H − z) as grain pressure (its μ p reads the
 /// mixture's p), which at the front's thin layer is a few per cent of the grains' own weight
@@ -252,7 +253,8 @@ fn dry_limit_matches_the_one_phase_runout() {
     let runout = |phases: &str| {
         let t =
             format!("{text}\n[continuum]\nresolution = 8\nphases = {{ model = \"{phases}\" }}\n");
-        let t = t.replace(
+        // The front stops by 0.5 s (runout 2.995 at 0.5 s, 2.994 at 1 s in air).
+        let t = t.replace("end_time = 1.0 ", "end_time = 0.6 ").replace(
             "medium = \"none\"",
             "medium = \"custom\"\ndensity = 1.2e-3\nviscosity = 1.8e-5\n",
         );

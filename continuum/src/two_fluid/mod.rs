@@ -111,7 +111,8 @@ pub struct State {
     pub grains: Velocity,
     /// Excess pore pressure p_e per cell (Pa).
     pub p_excess: Vec<f64>,
-    /// The grains' dilation rate D per cell of the last properties stage (1/s).
+    /// The grains' dilation rate D per cell (1/s): the properties stage's at the old contact
+    /// pressure, then the pore-pressure stage's converged one.
     pub dilation: Vec<f64>,
 }
 
@@ -361,9 +362,14 @@ impl TwoFluid {
                 .iter()
                 .zip(&before)
                 .fold(0.0_f64, |a, (x, y)| a.max((x - y).abs()));
-            if !changed && moved <= NEWTON_TOLERANCE * scale {
+            // Without dilatancy the system does not depend on p_e: one pass per active set.
+            let linear = self.params.dilatancy.is_none();
+            if !changed && (linear || moved <= NEWTON_TOLERANCE * scale) {
                 break;
             }
+        }
+        for j in 0..grid.len() {
+            self.state.dilation[j] = rate[j] + stiffness[j] * p_e[j];
         }
         info.fixed_cells = fixed.iter().filter(|f| f.is_some()).count();
         // No relative motion where there are no grains (or their traces only).
@@ -416,6 +422,29 @@ impl TwoFluid {
         )
     }
 
+    /// `e`, a failure of the pore-pressure stage in the step that started at `time`, as the
+    /// core's [`grainlab::Error::Solver`] naming the stage and the cell (the system's rows are
+    /// the cells).
+    pub fn failure(grid: &Grid2, e: &SolveError, time: f64) -> grainlab::Error {
+        let location = match e {
+            SolveError::NonFinite { row, .. } if *row < grid.len() => {
+                let (i, k) = (row % grid.nx, row / grid.nx);
+                format!(
+                    "cell ({i}, {k}) (x = {:.4e} m, z = {:.4e} m)",
+                    grid.xc(i),
+                    grid.zc(k)
+                )
+            }
+            _ => format!("the grid ({} x {} cells)", grid.nx, grid.nz),
+        };
+        grainlab::Error::Solver {
+            stage: "pore pressure".into(),
+            location,
+            time,
+            message: e.to_string(),
+        }
+    }
+
     /// ∇p_h − ρ_f g on the x and z faces (0 where gravity is along z and p_h its discrete
     /// balance; −ρ_f g_x along x on a tilted, periodic domain).
     fn hydrostatic_imbalance(
@@ -452,18 +481,19 @@ impl TwoFluid {
         (bx, bz)
     }
 
-    /// The superficial fluid velocity (1 − φ) u_f = (1 − φ) u + φ q on the faces.
-    pub fn superficial_fluid(&self, grid: &Grid2, bc: &Boundaries, mixture: &Velocity) -> Velocity {
+    /// The superficial fluid velocity (1 − φ) u_f = u_V − φ u_s on the faces, with
+    /// u_V = u_s + q the volume-averaged velocity.
+    pub fn superficial_fluid(&self, grid: &Grid2, bc: &Boundaries) -> Velocity {
         let (px, pz) = face_densities(grid, bc, &self.state.phi);
-        let q = &self.state.relative;
-        let on = |u: &[f64], q: &[f64], phi: &[f64]| -> Vec<f64> {
-            (0..u.len())
-                .map(|f| (1.0 - phi[f]) * u[f] + phi[f] * q[f])
+        let (us, q) = (&self.state.grains, &self.state.relative);
+        let on = |us: &[f64], q: &[f64], phi: &[f64]| -> Vec<f64> {
+            (0..us.len())
+                .map(|f| us[f] + q[f] - phi[f] * us[f])
                 .collect()
         };
         Velocity {
-            u: on(&mixture.u, &q.u, &px),
-            w: on(&mixture.w, &q.w, &pz),
+            u: on(&us.u, &q.u, &px),
+            w: on(&us.w, &q.w, &pz),
         }
     }
 
