@@ -19,6 +19,10 @@ use grainlab::fluid::{self, Blocked, Boundaries, Fluid, SolverParams, StepInfo, 
 use grainlab::grid::{Grid2, Location};
 use grainlab::rheology::Rheology;
 
+/// Interface sub-steps beyond which a step is refused as a runaway (the grain velocity
+/// crossing a thousand cells in one step).
+pub const MAX_INTERFACE_SUBSTEPS: usize = 1000;
+
 /// Numerical and physical settings of a model.
 #[derive(Debug)]
 pub struct Config {
@@ -252,6 +256,9 @@ impl Model {
         // interface
         let rate = fluid::cfl_time_step(&self.setup.grid, self.grain_velocity(), 1.0);
         let substeps = ((dt / (0.5 * rate)).ceil() as usize).max(1);
+        if substeps > MAX_INTERFACE_SUBSTEPS {
+            return Err(self.runaway(dt, substeps));
+        }
         let sub = dt / substeps as f64;
         let vel = match &self.two {
             Some(t) => &t.state.grains,
@@ -282,6 +289,39 @@ impl Model {
             fluid: info,
             interface_substeps: substeps,
             pore,
+        })
+    }
+
+    /// The error of a step whose grain velocity would need `substeps` interface sub-steps
+    /// (more than [`MAX_INTERFACE_SUBSTEPS`]): names the fastest face.
+    fn runaway(&self, dt: f64, substeps: usize) -> Error {
+        let g = &self.setup.grid;
+        let v = self.grain_velocity();
+        let fastest = |x: &[f64]| {
+            x.iter().enumerate().fold(
+                (0, 0.0_f64),
+                |a, (j, v)| if v.abs() > a.1 { (j, v.abs()) } else { a },
+            )
+        };
+        let ((ju, su), (jw, sw)) = (fastest(&v.u), fastest(&v.w));
+        let ni = g.nx + 1;
+        let (location, speed) = if su >= sw {
+            (format!("x face ({}, {})", ju % ni, ju / ni), su)
+        } else {
+            (format!("z face ({}, {})", jw % g.nx, jw / g.nx), sw)
+        };
+        let stage = if self.two.is_some() {
+            "pore pressure"
+        } else {
+            "interface"
+        };
+        Error::Core(grainlab::Error::Solver {
+            stage: stage.into(),
+            location,
+            time: self.time,
+            message: format!(
+                "grain velocity {speed:.3e} m/s would need {substeps} interface sub-steps of a {dt:.3e} s step (at most {MAX_INTERFACE_SUBSTEPS}): the grains' velocity has run away (for the two-fluid model: its pore-pressure passes did not converge; try a smaller continuum.max_dt or a smaller dilatancy k)"
+            ),
         })
     }
 

@@ -154,8 +154,8 @@ pub struct RunOptions {
     /// No progress bar.
     pub quiet: bool,
     /// Write one line per step (time step, residuals, refinements; for the two-fluid model
-    /// also the pore-pressure residual, refinements, active-set passes and cells without
-    /// contact pressure) here.
+    /// also the pore-pressure residual, refinements, passes, cells without contact pressure
+    /// and the last pass's change of p_e relative to the largest load) here.
     pub log: Option<PathBuf>,
     /// Stop after this many steps (benchmarks); default: the case's end time.
     pub max_steps: Option<u64>,
@@ -257,8 +257,8 @@ impl StepLog {
         let p = r.fluid.projection.solve;
         let pore = r.pore.map_or(String::new(), |p| {
             format!(
-                " {:.3e} {} {} {}",
-                p.solve.residual, p.solve.refinements, p.passes, p.fixed_cells
+                " {:.3e} {} {} {} {:.3e}",
+                p.solve.residual, p.solve.refinements, p.passes, p.fixed_cells, p.last_change
             )
         });
         let written = writeln!(

@@ -158,6 +158,9 @@ pub struct PoreInfo {
     pub passes: usize,
     /// Cells without contact pressure (suspension or liquefied) after the last pass.
     pub fixed_cells: usize,
+    /// The last pass's largest change of p_e over the largest load (below
+    /// [`NEWTON_TOLERANCE`] unless the passes ran out).
+    pub last_change: f64,
 }
 
 impl TwoFluid {
@@ -362,6 +365,7 @@ impl TwoFluid {
                 .iter()
                 .zip(&before)
                 .fold(0.0_f64, |a, (x, y)| a.max((x - y).abs()));
+            info.last_change = moved / scale;
             // Without dilatancy the system does not depend on p_e: one pass per active set.
             let linear = self.params.dilatancy.is_none();
             if !changed && (linear || moved <= NEWTON_TOLERANCE * scale) {
