@@ -157,33 +157,21 @@ impl Model {
     }
 
     fn update_properties(&mut self) {
-        if let Some(t) = self.two.as_mut() {
-            t.properties(
-                &self.setup.grid,
-                &self.setup.bc,
-                &self.c,
-                &self.fluid.vel,
-                &self.fluid.p,
-                &self.config.rheology,
-                &self.config.mixture,
-                &self.config.walls,
-                self.setup.gravity,
-                &mut self.props,
-            );
-            return;
+        let inp = properties::Inputs {
+            grid: &self.setup.grid,
+            bc: &self.setup.bc,
+            c: &self.c,
+            vel: &self.fluid.vel,
+            p: &self.fluid.p,
+            rheology: &self.config.rheology,
+            mixture: &self.config.mixture,
+            walls: &self.config.walls,
+            gravity: self.setup.gravity,
+        };
+        match self.two.as_mut() {
+            Some(t) => t.properties(&inp, &mut self.props),
+            None => properties::update(&inp, &mut self.props),
         }
-        properties::update(
-            &self.setup.grid,
-            &self.setup.bc,
-            &self.c,
-            &self.fluid.vel,
-            &self.fluid.p,
-            &self.config.rheology,
-            &self.config.mixture,
-            &self.config.walls,
-            self.setup.gravity,
-            &mut self.props,
-        );
     }
 
     /// The time step the next step takes, at most `limit` (s).
@@ -260,11 +248,11 @@ impl Model {
             return Err(self.runaway(dt, substeps));
         }
         let sub = dt / substeps as f64;
+        let mut phi = self.two.as_mut().map(|t| std::mem::take(&mut t.state.phi));
         let vel = match &self.two {
             Some(t) => &t.state.grains,
             None => &self.fluid.vel,
         };
-        let mut phi = self.two.as_ref().map(|t| t.state.phi.clone());
         for s in 0..substeps {
             let x_first = (self.steps as usize + s) % 2 == 0;
             interface::advect_with_grains(

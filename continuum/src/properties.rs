@@ -169,21 +169,43 @@ fn grain_side_mean(corners: [(f64, f64); 4]) -> f64 {
     0.25 * corners.iter().map(|c| c.0 * c.1).sum::<f64>()
 }
 
+/// What the properties stage reads: the scene, the state of the previous step and the laws.
+#[derive(Debug, Clone, Copy)]
+pub struct Inputs<'a> {
+    /// The grid.
+    pub grid: &'a Grid2,
+    /// Its boundaries.
+    pub bc: &'a Boundaries,
+    /// Material (grain) fraction c per cell.
+    pub c: &'a [f64],
+    /// Velocity of the previous step.
+    pub vel: &'a Velocity,
+    /// Pressure of the previous step (Pa).
+    pub p: &'a [f64],
+    /// The grains' rheology.
+    pub rheology: &'a Rheology,
+    /// The two phases.
+    pub mixture: &'a Mixture,
+    /// Wall friction.
+    pub walls: &'a WallLaw,
+    /// Gravity (g_x, g_z) (m/s²).
+    pub gravity: (f64, f64),
+}
+
 /// The properties stage: fills `props` from c, the velocity and the pressure p (of the
 /// previous step).
-#[allow(clippy::too_many_arguments)]
-pub fn update(
-    grid: &Grid2,
-    bc: &Boundaries,
-    c: &[f64],
-    vel: &Velocity,
-    p: &[f64],
-    rheology: &Rheology,
-    mixture: &Mixture,
-    walls: &WallLaw,
-    gravity: (f64, f64),
-    props: &mut Properties,
-) {
+pub fn update(inp: &Inputs, props: &mut Properties) {
+    let Inputs {
+        grid,
+        bc,
+        c,
+        vel,
+        p,
+        rheology,
+        mixture,
+        walls,
+        gravity,
+    } = *inp;
     props.shear = shear_rates(grid, bc, c, vel, props);
     let m = mixture;
     let grain = rheology.grain;

@@ -61,7 +61,14 @@ fn column(nz: usize, dz: f64, filled: usize, phi: f64, fluid: (f64, f64), max_dt
     let fraction = (0..grid.len())
         .map(|j| if j / grid.nx < filled { 1.0 } else { 0.0 })
         .collect();
-    let setup = Setup {
+    let setup = periodic(grid, fraction, (0.0, -G));
+    let drag = DragSpec::DiFelice {};
+    Model::two_fluid(setup, config(fluid, max_dt), params(&drag, fluid), phi).unwrap()
+}
+
+/// The scene periodic in x, a floor below and an open top, without gate.
+fn periodic(grid: Grid2, fraction: Vec<f64>, gravity: (f64, f64)) -> Setup {
+    Setup {
         grid,
         bc: Boundaries {
             left: Boundary::Periodic,
@@ -69,12 +76,10 @@ fn column(nz: usize, dz: f64, filled: usize, phi: f64, fluid: (f64, f64), max_dt
             bottom: Boundary::WALL,
             top: Boundary::Open,
         },
-        gravity: (0.0, -G),
+        gravity,
         fraction,
         gate: None,
-    };
-    let drag = DragSpec::DiFelice {};
-    Model::two_fluid(setup, config(fluid, max_dt), params(&drag, fluid), phi).unwrap()
+    }
 }
 
 /// Mean grain velocity w_s of the cells `k0..k1` (m/s).
@@ -350,18 +355,11 @@ fn bagnold_profile_of_a_saturated_layer() {
             dx: h,
             dz: h / n as f64,
         };
-        let setup = Setup {
+        let setup = periodic(
             grid,
-            bc: Boundaries {
-                left: Boundary::Periodic,
-                right: Boundary::Periodic,
-                bottom: Boundary::WALL,
-                top: Boundary::Open,
-            },
-            gravity: (G * theta.sin(), -G * theta.cos()),
-            fraction: vec![1.0; grid.len()],
-            gate: None,
-        };
+            vec![1.0; grid.len()],
+            (G * theta.sin(), -G * theta.cos()),
+        );
         let p = params(&DragSpec::Gidaspow {}, water);
         let mut m = Model::two_fluid(setup, config(water, 1e-2), p, phi).unwrap();
         let t_end = 32.0;

@@ -53,14 +53,13 @@
 pub mod mobility;
 pub mod pore_pressure;
 
-use crate::properties::{self, Mixture, Properties, WallLaw};
+use crate::properties::{self, Properties};
 use grainlab::closures::suspension::SuspensionViscosity;
 use grainlab::closures::DragLaw;
 use grainlab::fluid::{face_densities, Velocity};
 use grainlab::fluid::{Blocked, Boundaries, Boundary, SolveError, SolveInfo, SolverParams};
 use grainlab::grid::{Grid2, Location};
 use grainlab::rheology::pailha_pouliquen2009::{Dilatancy, Dilated};
-use grainlab::rheology::Rheology;
 pub use mobility::Medium;
 pub use pore_pressure::{PoreInput, PorePressure};
 
@@ -195,25 +194,13 @@ impl TwoFluid {
     }
 
     /// The `properties` stage of the two-fluid model: ρ_m, η, the wall slip and the
-    /// dilation rate D from c, φ, the mixture velocity `vel` and pressure `p`.
-    #[allow(clippy::too_many_arguments)]
-    pub fn properties(
-        &mut self,
-        grid: &Grid2,
-        bc: &Boundaries,
-        c: &[f64],
-        vel: &Velocity,
-        p: &[f64],
-        rheology: &Rheology,
-        mixture: &Mixture,
-        walls: &WallLaw,
-        gravity: (f64, f64),
-        props: &mut Properties,
-    ) {
+    /// dilation rate D from c, φ, the mixture velocity and pressure of `inp`.
+    pub fn properties(&mut self, inp: &properties::Inputs, props: &mut Properties) {
+        let (grid, bc, c, rheology, mixture) = (inp.grid, inp.bc, inp.c, inp.rheology, inp.mixture);
         let pr = &self.params;
         let (rho_s, rho_f, eta_f) = (pr.grain_density, mixture.rho_fluid, mixture.eta_fluid);
-        let p_s = self.contact_pressure(p);
-        props.shear = properties::shear_rates(grid, bc, c, vel, props);
+        let p_s = self.contact_pressure(inp.p);
+        props.shear = properties::shear_rates(grid, bc, c, inp.vel, props);
         let mut buoyant = vec![0.0; grid.len()];
         for cell in 0..grid.len() {
             let phi = self.state.phi[cell];
@@ -246,7 +233,8 @@ impl TwoFluid {
             self.state.dilation[cell] = dilation;
         }
         props.eta_corner = grainlab::fluid::corner_viscosity_harmonic(grid, bc, &props.eta);
-        properties::wall_slip(grid, vel, &p_s, &buoyant, gravity, walls, &mut props.slip);
+        let slip = &mut props.slip;
+        properties::wall_slip(grid, inp.vel, &p_s, &buoyant, inp.gravity, inp.walls, slip);
     }
 
     /// The `pore_pressure` and `grains` stages: p_e and q from the mixture velocity before
