@@ -182,12 +182,14 @@ fn immersed_attrs(c: &Immersed) -> Vec<(String, String)> {
         (
             "coupling".into(),
             format!(
-                "drag {}, scheme {}, kernel {} (width {:e} m), {} DEM steps per coupling interval (porosity-pressure stability bound {})",
+                "drag {}, scheme {}, projection {}, kernel {} (width {:e} m), {} DEM steps per coupling interval (set by {}; porosity-pressure stability bound {})",
                 c.coupler.law_name(),
                 c.coupler.scheme_name(),
+                c.projection.name(),
                 c.kernel.name(),
                 c.kernel.width(),
                 c.steps,
+                c.interval_reason,
                 c.stability_bound
                     .map_or("none".to_string(), |b| format!("{b:.3e} s"))
             ),

@@ -66,7 +66,7 @@ fn explicit_diverges_past_two_and_patankar_never_does() {
                         let lag = beta(law.as_ref(), D, WATER, 1.0, u_t)
                             / beta(law.as_ref(), D, WATER, 1.0, 0.0);
                         let bound = match scheme {
-                            SchemeSpec::Patankar => 1.001 * lag,
+                            SchemeSpec::Patankar | SchemeSpec::PatankarStep => 1.001 * lag,
                             SchemeSpec::Explicit => 1.01 * ratio.max(1.0),
                         };
                         assert!(peak < bound * u_t, "{name} {}: peak {peak}", scheme.name());

@@ -3,7 +3,8 @@
 //! | key | unit | default | meaning |
 //! |---|---|---|---|
 //! | `drag` | table | `{ model = "difelice" }` | drag law: `"difelice"`, `"schiller_naumann"`, `"beetstra"` or `"gidaspow"` ([`crate::closures`]) |
-//! | `scheme` | text | `"patankar"` | `"patankar"` (semi-implicit drag, the seed's scheme) or `"explicit"` |
+//! | `scheme` | text | `"patankar_step"` | `"patankar_step"` (the seed's semi-implicit drag taken at every DEM step: stable and accurate in the viscous regime too; no `virtual_mass`), `"patankar"` (the same, held over the coupling interval) or `"explicit"` |
+//! | `projection` | text | `"mixture"` | `"mixture"` (the pressure increment shared by the fluid and the grains' answer to it: the porosity–pressure loop implicit) or `"fluid"` (the fluid alone answers the grains' last change of ε; stable only below the porosity–pressure bound) |
 //! | `kernel` | table | `{ model = "cell" }` | kernel of the exchange: `{ model = "cell" }` (unresolved) or `{ model = "gaussian", width }` (semi-resolved; width default one mean diameter) |
 //! | `coupling_interval` | s | automatic | time between two fluid steps (a whole number of DEM steps); automatic: as many DEM steps as the fluid's CFL step allows |
 //! | `virtual_mass` | bool | `false` | add the added-mass force, C_m = 1/2 |
@@ -12,7 +13,7 @@
 //! Every key is optional, so a dry case needs no table; but a key given without a fluid
 //! (`fluid.medium = "none"`) is refused, naming it.
 use super::{positive, Case, KernelSpec, Medium};
-use crate::closures::{DragSpec, SchemeSpec};
+use crate::closures::{DragSpec, ProjectionSpec, SchemeSpec};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Deserializer};
 
@@ -22,8 +23,10 @@ use serde::{Deserialize, Deserializer};
 pub struct Coupling {
     /// Drag law (default [`DragSpec::DiFelice`]).
     pub drag: Option<DragSpec>,
-    /// Time-coupling scheme (default [`SchemeSpec::Patankar`]).
+    /// Time-coupling scheme (default [`SchemeSpec::PatankarStep`]).
     pub scheme: Option<SchemeSpec>,
+    /// How the pressure answers the grains' change of ε (default [`ProjectionSpec::Mixture`]).
+    pub projection: Option<ProjectionSpec>,
     /// Kernel spreading the exchange onto the fluid grid and reading the fluid back (default
     /// [`KernelSpec::Cell`]).
     #[serde(default, deserialize_with = "kernel_spec")]
@@ -71,6 +74,11 @@ impl Coupling {
         self.scheme.unwrap_or_default()
     }
 
+    /// The pressure projection.
+    pub fn projection(&self) -> ProjectionSpec {
+        self.projection.unwrap_or_default()
+    }
+
     /// The exchange kernel.
     pub fn kernel(&self) -> KernelSpec {
         self.kernel.clone().unwrap_or(KernelSpec::Cell {})
@@ -113,6 +121,7 @@ impl Coupling {
         let Coupling {
             drag,
             scheme,
+            projection,
             kernel,
             coupling_interval,
             virtual_mass,
@@ -121,6 +130,7 @@ impl Coupling {
         for (set, key) in [
             (drag.is_some(), "coupling.drag"),
             (scheme.is_some(), "coupling.scheme"),
+            (projection.is_some(), "coupling.projection"),
             (kernel.is_some(), "coupling.kernel"),
             (coupling_interval.is_some(), "coupling.coupling_interval"),
             (virtual_mass.is_some(), "coupling.virtual_mass"),
@@ -143,6 +153,12 @@ impl Coupling {
                 ));
             }
             return Ok(());
+        }
+        if self.scheme() == SchemeSpec::PatankarStep && self.virtual_mass() {
+            return Err(Error::value(
+                "coupling.virtual_mass",
+                "= true is not available with scheme = \"patankar_step\" (the default; the added mass would change the DEM's inertia): set scheme = \"patankar\"",
+            ));
         }
         if let Some(KernelSpec::Gaussian { width: Some(w) }) = self.kernel {
             positive("coupling.kernel.width", w)?;
@@ -213,7 +229,8 @@ mod tests {
         let c = Case::from_toml(SMALL).unwrap();
         assert_eq!(c.coupling, Coupling::default());
         assert_eq!(c.coupling.drag(), DragSpec::DiFelice {});
-        assert_eq!(c.coupling.scheme(), SchemeSpec::Patankar);
+        assert_eq!(c.coupling.scheme(), SchemeSpec::PatankarStep);
+        assert_eq!(c.coupling.projection(), ProjectionSpec::Mixture);
         assert_eq!(c.coupling.kernel(), KernelSpec::Cell {});
         assert!(!c.coupling.virtual_mass());
     }
@@ -221,7 +238,7 @@ mod tests {
     #[test]
     fn a_full_table_is_read() {
         let c = Case::from_toml(&immersed(
-            "drag = { model = \"beetstra\" }\nscheme = \"explicit\"\n\
+            "drag = { model = \"beetstra\" }\nscheme = \"explicit\"\nprojection = \"fluid\"\n\
              kernel = { model = \"gaussian\", width = 3e-3 }\ncoupling_interval = 1e-4\n\
              virtual_mass = true\ngrid_spacing = 8e-3\n",
         ))
@@ -229,6 +246,7 @@ mod tests {
         let k = &c.coupling;
         assert_eq!(k.drag(), DragSpec::Beetstra {});
         assert_eq!(k.scheme(), SchemeSpec::Explicit);
+        assert_eq!(k.projection(), ProjectionSpec::Fluid);
         assert_eq!(k.kernel(), KernelSpec::Gaussian { width: Some(3e-3) });
         assert!(k.virtual_mass());
         assert_eq!(k.grid_spacing(2e-3), 8e-3);
@@ -245,11 +263,22 @@ mod tests {
     }
 
     #[test]
+    fn every_projection_name_is_read() {
+        assert_eq!(Coupling::default().projection(), ProjectionSpec::Mixture);
+        for s in ProjectionSpec::registry() {
+            let c =
+                Case::from_toml(&immersed(&format!("projection = \"{}\"\n", s.name()))).unwrap();
+            assert_eq!(c.coupling.projection(), s);
+        }
+    }
+
+    #[test]
     fn unknown_keys_models_and_schemes_are_named() {
         for (table, word) in [
             ("drag = { model = \"difelice\", chi = 3.7 }\n", "chi"),
             ("drag = { model = \"ergun\" }\n", "ergun"),
             ("scheme = \"implicit\"\n", "implicit"),
+            ("projection = \"implicit\"\n", "implicit"),
             ("kernel = { model = \"cell\", width = 1e-3 }\n", "width"),
             ("kernel = { model = \"gaussian\", sigma = 1e-3 }\n", "sigma"),
             ("basset = true\n", "basset"),
@@ -297,6 +326,10 @@ mod tests {
             e.contains("coupling.grid_spacing") && e.contains("larger than domain."),
             "{e}"
         );
+        let e = err(&immersed(
+            "scheme = \"patankar_step\"\nvirtual_mass = true\n",
+        ));
+        assert!(e.contains("coupling.virtual_mass"), "{e}");
         let e = err(&immersed("grid_spacing = -1.0\n"));
         assert!(e.contains("coupling.grid_spacing"), "{e}");
     }

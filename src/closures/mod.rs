@@ -50,7 +50,7 @@ pub mod virtual_mass;
 pub use beetstra::Beetstra;
 pub use difelice::DiFelice;
 pub use gidaspow::Gidaspow;
-pub use scheme::SchemeSpec;
+pub use scheme::{ProjectionSpec, SchemeSpec};
 pub use schiller_naumann::SchillerNaumann;
 
 /// What a drag law needs to know about one grain in the fluid (SI units).

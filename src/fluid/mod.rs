@@ -48,7 +48,7 @@ pub mod viscous;
 
 pub use advection::{acceleration, advection, cfl_time_step, Forces};
 pub use boundary::{Blocked, Boundaries, Boundary, Slip, SlipMode};
-pub use projection::{Projection, ProjectionInfo, ProjectionInput, ProjectionParams};
+pub use projection::{Partner, Projection, ProjectionInfo, ProjectionInput, ProjectionParams};
 pub use solver::{Fluid, Properties, StepInfo, StepParams};
 pub use sparse::{SolveError, SolveInfo, SolverParams, SpdSolver};
 pub use viscous::{Viscous, ViscousInfo, ViscousInput, ViscousParams};

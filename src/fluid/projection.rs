@@ -17,6 +17,18 @@
 //! without an open side the pressure is defined up to a constant, fixed by adding one
 //! diagonal term in cell 0 (exact when Σ_c A (s_c − ∇·u**) = 0, which walls guarantee for
 //! s = 0).
+//!
+//! **Mixture continuity.** With a [`Partner`] (the grains of CFD-DEM) the divergence target
+//! is the mixture's, and the partner's flux answers the pressure increment too: per face it
+//! moves by −(E Δt/ρ_f + M) ∇δp, M its own mobility (flux per unit gradient), E the fraction
+//! of the fluid's change of flux it follows through the drag. The projection then solves
+//!
+//! ```text
+//! ∇·(((1 + E) Δt/ρ_f + M) ∇δp) = ∇·u** − s,    uⁿ⁺¹ = u** − Δt/ρ_f ∇δp,
+//! ```
+//!
+//! so that ∇·(uⁿ⁺¹ − (E Δt/ρ_f + M)∇δp) = s: the fluid alone answers only its share of the
+//! target, and the partner is expected to answer the rest over the next step.
 use super::boundary::{Blocked, Boundaries, Boundary};
 use super::sparse::{SolveError, SolveInfo, SolverParams, SpdSolver};
 use super::Velocity;
@@ -42,6 +54,53 @@ pub struct ProjectionInput<'a> {
     pub target: Option<&'a [f64]>,
     /// Faces closed by internal walls.
     pub blocked: Option<&'a Blocked>,
+    /// The other phase that answers the pressure increment (mixture continuity); `None`:
+    /// the fluid alone.
+    pub partner: Option<Partner<'a>>,
+}
+
+/// How another phase's flux answers a pressure increment on the faces (module doc).
+#[derive(Debug, Clone, Copy)]
+pub struct Partner<'a> {
+    /// Its mobility M on the x and z faces: flux per unit pressure gradient (m² Pa⁻¹ s⁻¹).
+    pub mobility: (&'a [f64], &'a [f64]),
+    /// The fraction E of the fluid's change of flux it follows, on the x and z faces.
+    pub entrained: (&'a [f64], &'a [f64]),
+}
+
+impl Partner<'_> {
+    /// The conductance factor of face `face` (x faces if `x`) for a fluid face density `rho`
+    /// and step `dt`: ((1 + E) Δt/ρ + M)/(Δt/ρ), the fluid's own conductance times it.
+    fn factor(&self, x: bool, face: usize, rho: f64, dt: f64) -> f64 {
+        let (m, e) = if x {
+            (self.mobility.0[face], self.entrained.0[face])
+        } else {
+            (self.mobility.1[face], self.entrained.1[face])
+        };
+        1.0 + e + m * rho / dt
+    }
+
+    /// The partner's own face densities ρ/(E + M ρ/Δt) (so that [`gradient_step`] with them
+    /// and −Δt moves the partner's flux), infinite where it does not answer.
+    fn densities(&self, rho_u: &[f64], rho_w: &[f64], dt: f64) -> (Vec<f64>, Vec<f64>) {
+        let side = |rho: &[f64], m: &[f64], e: &[f64]| -> Vec<f64> {
+            rho.iter()
+                .zip(m.iter().zip(e))
+                .map(|(&r, (&m, &e))| {
+                    let f = e + m * r / dt;
+                    if f > 0.0 {
+                        r / f
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+                .collect()
+        };
+        (
+            side(rho_u, self.mobility.0, self.entrained.0),
+            side(rho_w, self.mobility.1, self.entrained.1),
+        )
+    }
 }
 
 /// What a projection did.
@@ -77,6 +136,7 @@ impl Projection {
             rho_w: &ones_w,
             target: None,
             blocked: None,
+            partner: None,
         };
         me.assemble(1.0, &input, &mut |r, c, _| pattern.push((r, c)));
         me.solver = SpdSolver::new("projection", grid.len(), &pattern)?;
@@ -99,7 +159,8 @@ impl Projection {
                     let face = g.idx_at(Location::FaceX, i + 1, k);
                     let nb = g.idx((i + 1) % nx, k);
                     let a = if open(face, inp.blocked.map(|b| &b.u)) {
-                        ax / inp.rho_u[face]
+                        let r = inp.rho_u[face];
+                        ax / r * inp.partner.map_or(1.0, |q| q.factor(true, face, r, dt))
                     } else {
                         0.0
                     };
@@ -108,7 +169,8 @@ impl Projection {
                 // z face above the cell.
                 let face = g.idx_at(Location::FaceZ, i, k + 1);
                 let a = if open(face, inp.blocked.map(|b| &b.w)) {
-                    az / inp.rho_w[face]
+                    let r = inp.rho_w[face];
+                    az / r * inp.partner.map_or(1.0, |q| q.factor(false, face, r, dt))
                 } else {
                     0.0
                 };
@@ -177,10 +239,18 @@ impl Projection {
         }
         let solve = self.solver.solve(dp, &params.solver)?;
         self.correct(dt, input, vel, dp);
+        // The residual of the mixture: the fluid's flux plus the partner's answer.
+        let mixture = input.partner.map(|q| {
+            let (ru, rw) = q.densities(input.rho_u, input.rho_w, dt);
+            let mut m = vel.clone();
+            gradient_step(&g, &self.bc, -dt, &ru, &rw, input.blocked, dp, &mut m);
+            m
+        });
+        let flux = mixture.as_ref().unwrap_or(vel);
         let mut worst = 0.0_f64;
         for k in 0..g.nz {
             for i in 0..g.nx {
-                let e = (vel.divergence(&g, i, k) - target(g.idx(i, k))).abs();
+                let e = (flux.divergence(&g, i, k) - target(g.idx(i, k))).abs();
                 worst = worst.max(e);
             }
         }

@@ -19,7 +19,7 @@
 //! is the caller's to put in the explicit `source`.
 use super::advection::{acceleration, advection, Forces};
 use super::boundary::{Blocked, Boundaries, Slip};
-use super::projection::{Projection, ProjectionInfo, ProjectionInput, ProjectionParams};
+use super::projection::{Partner, Projection, ProjectionInfo, ProjectionInput, ProjectionParams};
 use super::sparse::{SolveError, SolverParams};
 use super::viscous::{Viscous, ViscousInfo, ViscousInput, ViscousParams};
 use super::{face_densities, Velocity};
@@ -47,6 +47,9 @@ pub struct Properties<'a> {
     /// Implicit linear drag coefficient K on the x and z faces (kg m⁻³ s⁻¹): the momentum
     /// equation gets −K u at the new time level.
     pub drag: Option<(&'a [f64], &'a [f64])>,
+    /// Another phase that answers the pressure increment in the projection (mixture
+    /// continuity, [`super::projection`]); `None`: the fluid alone.
+    pub partner: Option<Partner<'a>>,
 }
 
 impl<'a> Properties<'a> {
@@ -68,6 +71,7 @@ impl<'a> Properties<'a> {
             target: None,
             blocked: None,
             drag: None,
+            partner: None,
         }
     }
 
@@ -176,6 +180,7 @@ impl Fluid {
                 rho_w: &rho_w,
                 target: None,
                 blocked: props.blocked,
+                partner: None,
             },
             &mut v,
             &mut dp,
@@ -253,6 +258,7 @@ impl Fluid {
                 rho_w: &rho_w,
                 target: props.target,
                 blocked: props.blocked,
+                partner: props.partner,
             },
             &mut v,
             &mut dp,

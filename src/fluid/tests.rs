@@ -128,6 +128,7 @@ fn brinkman_error(nz: usize) -> f64 {
     );
     let props = Properties {
         drag: Some((&ku, &kw)),
+        partner: None,
         ..Properties::new(&rho_c, &eta_c, &eta_n, &slip, (gx, 0.0))
     };
     steady(&mut fluid, &props, 50.0 * rho * h * h / eta, 6);
@@ -165,6 +166,7 @@ fn a_stiff_implicit_drag_relaxes_without_overshoot() {
     );
     let props = Properties {
         drag: Some((&ku, &kw)),
+        partner: None,
         ..Properties::new(&rho_c, &eta_c, &eta_n, &slip, (0.0, 0.0))
     };
     steady(&mut fluid, &props, dt, 2);
@@ -330,6 +332,7 @@ fn projection_meets_a_divergence_target() {
                 rho_w: &rho_w,
                 target: Some(&target),
                 blocked: None,
+                partner: None,
             },
             &mut v,
             &mut dp,

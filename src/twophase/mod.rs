@@ -68,4 +68,4 @@ pub use fraction::{fluid_fraction, slab_density, EPS_MIN};
 pub use media::{AIR, DENSE_FLUID_RATIO, WATER};
 pub use porosity_pressure::{porosity_pressure_bound, Grains};
 pub use source::{MomentumSource, PressureForm};
-pub use volume_averaged::{Sampled, VolumeAveragedFluid};
+pub use volume_averaged::{GrainResponse, Sampled, VolumeAveragedFluid};

@@ -7,7 +7,8 @@
 //! good state.
 use super::{solver_failure, MomentumSource};
 use crate::fluid::{
-    Boundaries, Boundary, Fluid, Properties, Slip, SolveError, SolverParams, StepInfo, StepParams,
+    Boundaries, Boundary, Fluid, Partner, Properties, Slip, SolveError, SolverParams, StepInfo,
+    StepParams,
 };
 use crate::grid::{Grid2, Location};
 use crate::{Error, Result};
@@ -26,6 +27,25 @@ pub struct Sampled {
     pub dpdx: Vec<f64>,
     /// ∂p/∂z (Pa/m), hydrostatic part included.
     pub dpdz: Vec<f64>,
+}
+
+/// How the grains' superficial flux answers a pressure increment δp over the next coupling
+/// interval, per cell (the mixture-continuity projection, [`crate::fluid::projection`]):
+/// δU_s = −M ∇δp + D δu_f, δu_f the interstitial fluid velocity's change. For grains held
+/// over the interval by a Patankar force (drag implicit), grain i moves by
+/// −V_i Δt/(m_i + β_i Δt) ∇δp + β_i Δt/(m_i + β_i Δt) δu_f, so
+///
+/// M = Σ_i V_i² Δt/(m_i + β_i Δt) w/W,    D = Σ_i V_i β_i Δt/(m_i + β_i Δt) w/W
+///
+/// (w/W the coupling kernel over the slab). Contacts, which hold grains back, are left out:
+/// the projection over-estimates the grains' answer, so the remaining mismatch decays over
+/// the next intervals instead of growing (docs/cfddem.md, "Where Patankar fails").
+#[derive(Debug, Clone, PartialEq)]
+pub struct GrainResponse {
+    /// M per cell (m² Pa⁻¹ s⁻¹).
+    pub mobility: Vec<f64>,
+    /// D per cell (dimensionless, at most the solid fraction).
+    pub entrained: Vec<f64>,
 }
 
 /// The fluid with its fluid fraction, properties and solver parameters.
@@ -111,6 +131,7 @@ impl VolumeAveragedFluid {
             target: None,
             blocked: None,
             drag: None,
+            partner: None,
         };
         let solver = f.solver;
         if let Err(e) = f.fluid.hydrostatic_pressure(&props, &solver) {
@@ -167,6 +188,17 @@ impl VolumeAveragedFluid {
         (k(bx, ix), k(bz, iz))
     }
 
+    /// The grains' answer on the faces, in the solver's superficial variables: M_f the face
+    /// mean of M, and E = D_f/ε_f (the grains follow the interstitial velocity u/ε_f).
+    fn partner_faces(&self, r: &GrainResponse) -> [Vec<f64>; 4] {
+        let (g, bc) = (&self.fluid.grid, &self.fluid.bc);
+        let (mu, mw) = crate::fluid::face_densities(g, bc, &r.mobility);
+        let (du, dw) = crate::fluid::face_densities(g, bc, &r.entrained);
+        let (iu, iw) = self.inv_eps_faces();
+        let times = |a: Vec<f64>, b: Vec<f64>| a.iter().zip(&b).map(|(a, b)| a * b).collect();
+        [mu, mw, times(du, iu), times(dw, iw)]
+    }
+
     /// One fluid step of `dt` (s): the fluid fraction becomes `eps_new`, the divergence target
     /// is −(eps_new − ε)/dt, and `f` is the grains' reaction force density per cell.
     pub fn step(&mut self, eps_new: Vec<f64>, f: &MomentumSource, dt: f64) -> Result<StepInfo> {
@@ -187,6 +219,21 @@ impl VolumeAveragedFluid {
         dt: f64,
         inflow: Option<&[f64]>,
     ) -> Result<StepInfo> {
+        self.step_mixture(eps_new, f, dt, inflow, None)
+    }
+
+    /// [`VolumeAveragedFluid::step_with_inflow`] with, if `grains` is given, the
+    /// mixture-continuity projection: the pressure increment is shared by the fluid and the
+    /// grains' expected answer ([`GrainResponse`]), so that the porosity–pressure loop of the
+    /// coupled run does not amplify (docs/cfddem.md).
+    pub fn step_mixture(
+        &mut self,
+        eps_new: Vec<f64>,
+        f: &MomentumSource,
+        dt: f64,
+        inflow: Option<&[f64]>,
+        grains: Option<&GrainResponse>,
+    ) -> Result<StepInfo> {
         let g = self.fluid.grid;
         if eps_new.len() != g.len() || f.x.len() != g.len() || f.z.len() != g.len() {
             return Err(Error::Unsupported(format!(
@@ -202,7 +249,7 @@ impl VolumeAveragedFluid {
             .collect();
         let eps_old = std::mem::replace(&mut self.eps, eps_new);
         let (vel_old, p_old) = (self.fluid.vel.clone(), self.fluid.p.clone());
-        let info = self.solve(f, &target, dt);
+        let info = self.solve(f, &target, dt, grains);
         if info.is_err() {
             self.eps = eps_old;
             self.fluid.vel = vel_old;
@@ -215,11 +262,18 @@ impl VolumeAveragedFluid {
 
     /// The solver step of [`VolumeAveragedFluid::step_with_inflow`] with the new fluid fraction
     /// already in place and the divergence target `target`.
-    fn solve(&mut self, f: &MomentumSource, target: &[f64], dt: f64) -> Result<StepInfo> {
+    fn solve(
+        &mut self,
+        f: &MomentumSource,
+        target: &[f64],
+        dt: f64,
+        grains: Option<&GrainResponse>,
+    ) -> Result<StepInfo> {
         let rho_c = self.density();
         let (sx, sz) = self.face_source(f);
         // The face coefficients only when the reaction has an implicit part.
         let k = f.drag.iter().any(|&b| b != 0.0).then(|| self.face_drag(f));
+        let partner = grains.map(|r| self.partner_faces(r));
         let props = Properties {
             rho: &rho_c,
             eta_centre: &self.eta_centre,
@@ -230,6 +284,10 @@ impl VolumeAveragedFluid {
             target: Some(target),
             blocked: None,
             drag: k.as_ref().map(|(x, z)| (x.as_slice(), z.as_slice())),
+            partner: partner.as_ref().map(|[mu, mw, eu, ew]| Partner {
+                mobility: (mu, mw),
+                entrained: (eu, ew),
+            }),
         };
         let params = StepParams {
             dt,

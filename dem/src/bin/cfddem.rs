@@ -1,6 +1,7 @@
 //! `cfddem`: grainlab's DEM engine on the command line.
 use clap::{Args, Parser, Subcommand};
 use grainlab::case::Case;
+use grainlab::closures::{ProjectionSpec, SchemeSpec};
 use grainlab::scales;
 use grainlab_dem::run::{RunInfo, RunJob, RunOptions};
 use std::path::{Path, PathBuf};
@@ -409,6 +410,34 @@ fn check(case: &Case) {
                     "coupling: unresolved CFD-DEM (volume-averaged fluid on cells of {h:.3e} m = {:.2} mean diameters, coupling.grid_spacing; docs/cfddem.md)",
                     h / d
                 );
+                let c = &case.coupling;
+                println!(
+                    "coupling scheme: drag {}, scheme {}, projection {}",
+                    grainlab::closures::build(&c.drag()).name(),
+                    c.scheme().name(),
+                    c.projection().name()
+                );
+                let every = grainlab_dem::run::schedule(case, dt, None)
+                    .steps_between()
+                    .unwrap_or(1);
+                match grainlab_dem::cfd::coupling_interval(case, dt, every, None) {
+                    Ok(k) => {
+                        let bound = if c.projection() == ProjectionSpec::Fluid
+                            && c.scheme() == SchemeSpec::Patankar
+                        {
+                            " (before the porosity–pressure bound of the packing, applied at run time)"
+                        } else {
+                            ""
+                        };
+                        println!(
+                            "coupling interval: {} DEM steps (Δt_c = {:.3e} s), set by {}{bound}",
+                            k.steps,
+                            k.steps as f64 * dt,
+                            k.reason
+                        );
+                    }
+                    Err(e) => println!("coupling interval: refused: {e}"),
+                }
             } else {
                 println!(
                     "coupling: none (grain/fluid density ratio >= {}: the grains run dry)",

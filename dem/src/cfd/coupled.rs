@@ -19,7 +19,7 @@ use crate::coupling::{Coupler, GridFluid, PressureForm};
 use crate::particles::Particles;
 use crate::system::System;
 use grainlab::case::Case;
-use grainlab::closures::{self, DragLaw};
+use grainlab::closures::{self, DragLaw, ProjectionSpec};
 use grainlab::grid::Grid2;
 use grainlab::kernel::{self, Kernel, Remap};
 use grainlab::twophase::{self, Grains};
@@ -60,6 +60,11 @@ pub struct Immersed {
     /// The porosity–pressure stability bound on the coupling interval (s) of the initial
     /// packing, with the implicit scheme ([`porosity_pressure_bound`]); `None` if unbounded.
     pub stability_bound: Option<f64>,
+    /// How the pressure answers the grains' change of ε (`coupling.projection`; a scene built
+    /// with [`Immersed::new`] has the fluid projection unless it sets this).
+    pub projection: ProjectionSpec,
+    /// What set the coupling interval ([`CouplingInterval::reason`]).
+    pub interval_reason: String,
     /// The previous interstitial velocity at the centres (for Du_f/Dt ≈ ∂u_f/∂t).
     previous: Option<(Vec<f64>, Vec<f64>)>,
     virtual_mass: bool,
@@ -70,12 +75,8 @@ impl Immersed {
     /// (s) and output interval `every` DEM steps (the coupling interval is chosen to divide
     /// it). The fluid starts at hydrostatic rest in the grains' fluid fraction.
     ///
-    /// Coupling interval: `coupling.coupling_interval` if given, else the fluid's CFL step
-    /// ½ h / √(g H₀) (h the coupling cell, H₀ the column height: the collapse's velocity
-    /// scale), at most [`MAX_STEPS_PER_COUPLING`] DEM steps and at most the
-    /// [`porosity_pressure_bound`] (Patankar; at least one DEM step), then lowered to a divisor
-    /// of `every`. A given interval that does not divide `every` is refused, naming the key; a
-    /// given interval above the bound is run as given (the bound is a conservative estimate).
+    /// Coupling interval: [`coupling_interval`], with the [`porosity_pressure_bound`] of `p`
+    /// when `coupling.projection = "fluid"` (Patankar).
     pub fn from_case(case: &Case, p: &Particles, dem_dt: f64, every: u64) -> Result<Immersed> {
         let (rho, eta) = case.fluid.properties().ok_or_else(|| {
             Error::value("fluid.medium", "is \"none\": an immersed run needs a fluid")
@@ -90,7 +91,8 @@ impl Immersed {
         let w = case.domain.width;
         let eps = fluid_fraction(&solid_fraction(&grid, kernel.as_ref(), w, p));
         let coupler = Coupler::from_case(case)?;
-        let bound = if coupler.implicit_drag() {
+        let projection = case.coupling.projection();
+        let bound = if coupler.implicit_drag() && projection == ProjectionSpec::Fluid {
             porosity_pressure_bound(
                 &grid,
                 kernel.as_ref(),
@@ -104,33 +106,12 @@ impl Immersed {
             None
         };
         let fluid = VolumeAveragedFluid::new(&grid, rho, eta, -grainlab::GRAVITY, eps)?;
-        let h = grid.dx.min(grid.dz);
-        let u_ref = (grainlab::GRAVITY * case.column.height).sqrt();
-        let auto = case
-            .coupling
-            .steps_per_coupling(dem_dt, Some(0.5 * h / u_ref));
-        let mut k = if case.coupling.coupling_interval.is_some() {
-            auto
-        } else {
-            auto.min(MAX_STEPS_PER_COUPLING)
-        } as u64;
-        if let (Some(b), None) = (bound, case.coupling.coupling_interval) {
-            k = k.min(((b / dem_dt).floor() as u64).max(1));
-        }
-        k = k.clamp(1, every.max(1));
-        if case.coupling.coupling_interval.is_some() && every % k != 0 {
-            return Err(Error::value(
-                "coupling.coupling_interval",
-                format!(
-                    "is {k} DEM steps, which does not divide run.output_interval ({every} DEM steps)"
-                ),
-            ));
-        }
-        while every % k != 0 {
-            k -= 1;
-        }
+        let interval = coupling_interval(case, dem_dt, every, bound)?;
+        let k = interval.steps;
         let mut im = Immersed::new(fluid, coupler, kernel, k, w, case.coupling.virtual_mass());
         im.stability_bound = bound;
+        im.projection = projection;
+        im.interval_reason = interval.reason;
         Ok(im)
     }
 
@@ -153,6 +134,8 @@ impl Immersed {
             timing: Timing::default(),
             inflow: None,
             stability_bound: None,
+            projection: ProjectionSpec::Fluid,
+            interval_reason: String::from("given"),
             previous: None,
             virtual_mass,
         }
@@ -201,11 +184,7 @@ impl Immersed {
         self.coupler.update(&sys.p, &gf, dtc, sys.time)?;
         let t1 = Instant::now();
         // dem
-        for _ in 0..steps {
-            self.coupler.kick(&mut sys.p, 0.5 * dt, sys.time)?;
-            sys.advance(1)?;
-            self.coupler.kick(&mut sys.p, 0.5 * dt, sys.time)?;
-        }
+        self.coupler.dem_steps(sys, steps)?;
         let t2 = Instant::now();
         // deposit
         let eps = fluid_fraction(&solid_fraction(
@@ -221,9 +200,14 @@ impl Immersed {
             self.slab_width,
             PressureForm::FluidFraction,
         );
+        let response = (self.projection == ProjectionSpec::Mixture).then(|| {
+            self.coupler
+                .grain_response(&sys.p, &grid, self.kernel.as_ref(), self.slab_width)
+        });
         // fluid
         let inflow = self.inflow.as_deref();
-        self.fluid.step_with_inflow(eps, &f, dtc, inflow)?;
+        self.fluid
+            .step_mixture(eps, &f, dtc, inflow, response.as_ref())?;
         let t3 = Instant::now();
         self.timing.coupling += (t1 - t0).as_secs_f64();
         self.timing.dem += (t2 - t1).as_secs_f64();
@@ -248,6 +232,83 @@ impl Immersed {
         let src = [&self.fluid.eps, &u, &w, &self.fluid.fluid.p, &excess];
         src.map(|f| remap.mean(f))
     }
+}
+
+/// The coupling interval of a case and what set it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CouplingInterval {
+    /// DEM steps per interval.
+    pub steps: u64,
+    /// What set it, in words (`cfddem check` and the NetCDF `coupling` attribute print it).
+    pub reason: String,
+}
+
+/// The coupling interval for DEM step `dem_dt` (s) and output interval `every` DEM steps:
+/// `coupling.coupling_interval` if given; else the fluid's CFL step ½ h/√(g H₀) (h the
+/// coupling cell, H₀ the column height: the collapse's velocity scale), at most
+/// [`MAX_STEPS_PER_COUPLING`] DEM steps and, with `coupling.projection = "fluid"`, at most
+/// the porosity–pressure `bound` (s; at least one DEM step); then lowered to a divisor of
+/// `every`. A given interval that does not divide `every` is refused, naming the key; a given
+/// interval above the bound is run as given (the bound is a conservative estimate).
+pub fn coupling_interval(
+    case: &Case,
+    dem_dt: f64,
+    every: u64,
+    bound: Option<f64>,
+) -> Result<CouplingInterval> {
+    let d = case.mean_diameter();
+    let grid = Grid2::try_new(
+        case.domain.length,
+        case.domain.height,
+        case.coupling.grid_spacing(d),
+    )?;
+    let h = grid.dx.min(grid.dz);
+    let u_ref = (grainlab::GRAVITY * case.column.height).sqrt();
+    let cfl = 0.5 * h / u_ref;
+    let auto = case.coupling.steps_per_coupling(dem_dt, Some(cfl)) as u64;
+    let given = case.coupling.coupling_interval.is_some();
+    let (mut k, mut reason) = if given {
+        (auto, "coupling.coupling_interval".to_string())
+    } else if auto > MAX_STEPS_PER_COUPLING as u64 {
+        (
+            MAX_STEPS_PER_COUPLING as u64,
+            format!("the cap of {MAX_STEPS_PER_COUPLING} DEM steps (the fluid CFL step ½h/√(gH0) = {cfl:.3e} s is longer)"),
+        )
+    } else {
+        (
+            auto.max(1),
+            format!("the fluid CFL step ½h/√(gH0) = {cfl:.3e} s"),
+        )
+    };
+    if let (Some(b), false) = (bound, given) {
+        let kb = ((b / dem_dt).floor() as u64).max(1);
+        if kb < k {
+            k = kb;
+            reason = format!(
+                "the porosity–pressure bound {b:.3e} s of the packing (coupling.projection = \"fluid\")"
+            );
+        }
+    }
+    let every = every.max(1);
+    if k > every {
+        k = every;
+        reason = "the output interval".into();
+    }
+    if given && every % k != 0 {
+        return Err(Error::value(
+            "coupling.coupling_interval",
+            format!(
+                "is {k} DEM steps, which does not divide run.output_interval ({every} DEM steps)"
+            ),
+        ));
+    }
+    if every % k != 0 {
+        while every % k != 0 {
+            k -= 1;
+        }
+        reason += ", lowered to a divisor of the output interval";
+    }
+    Ok(CouplingInterval { steps: k, reason })
 }
 
 /// Checkpoint access (`cfddem run --resume`): the interstitial velocity of the last interval.

@@ -7,7 +7,7 @@
 pub mod coupled;
 
 use crate::particles::Particles;
-pub use coupled::{Immersed, Timing};
+pub use coupled::{coupling_interval, CouplingInterval, Immersed, Timing};
 use grainlab::grid::Grid2;
 use grainlab::kernel::Kernel;
 pub use grainlab::twophase::{fluid_fraction, Sampled, VolumeAveragedFluid, EPS_MIN};

@@ -36,17 +36,20 @@ use grainlab::case::Case;
 use grainlab::closures::{self, pressure_gradient, virtual_mass, DragInput, DragLaw, SchemeSpec};
 use grainlab::grid::Grid2;
 use grainlab::kernel::Kernel;
+use grainlab::twophase::GrainResponse;
 use grainlab::{Error, Result};
 use rayon::prelude::*;
 
 pub mod explicit;
 pub mod fluid;
 pub mod patankar;
+pub mod patankar_step;
 pub mod source;
 
 pub use explicit::Explicit;
 pub use fluid::{FluidField, FluidSample, GridFluid, UniformFluid};
 pub use patankar::Patankar;
+pub use patankar_step::PatankarStep;
 pub use source::{momentum_source, MomentumSource, PressureForm};
 
 /// A grain faster than this (m/s) has blown up: no scene of grainlab comes near it (free-fall
@@ -120,6 +123,11 @@ pub trait CouplingScheme: Send + Sync {
     /// Whether the fluid takes the drag's reaction implicitly in its own velocity
     /// ([`MomentumSource::drag`]), so that both sides of the exchange are implicit.
     fn implicit_fluid_drag(&self) -> bool;
+    /// Whether the drag is taken implicitly in every kick of every DEM step
+    /// ([`PatankarStep`]) rather than held over the interval.
+    fn drag_per_step(&self) -> bool {
+        false
+    }
 }
 
 /// The scheme of a case: the one `match` over the registry of schemes.
@@ -127,6 +135,7 @@ pub fn build_scheme(scheme: SchemeSpec) -> Box<dyn CouplingScheme> {
     match scheme {
         SchemeSpec::Patankar => Box::new(Patankar),
         SchemeSpec::Explicit => Box::new(Explicit),
+        SchemeSpec::PatankarStep => Box::new(PatankarStep),
     }
 }
 
@@ -366,10 +375,19 @@ impl Coupler {
 
     /// Adds `dt` F/m to the velocity of every grain (F from the last update); `time` (s) is
     /// for messages. Call it with half the DEM step before and after each DEM step, as
-    /// [`advance`] does, so that the pair adds F to the velocity-Verlet force exactly. Stops
-    /// with [`Error::NonFinite`] naming the grain of lowest index whose velocity is no longer
-    /// finite or exceeds [`OVERFLOW_SPEED`].
-    pub fn kick(&self, p: &mut Particles, dt: f64, time: f64) -> Result<()> {
+    /// [`Coupler::dem_steps`] does, so that the pair adds F to the velocity-Verlet force
+    /// exactly. Stops with [`Error::NonFinite`] naming the grain of lowest index whose
+    /// velocity is no longer finite or exceeds [`OVERFLOW_SPEED`].
+    ///
+    /// With a scheme whose drag is taken at every step ([`PatankarStep`]) the kick instead
+    /// solves the half step m (v' − v)/h = F_c − V∇p + β (u_f − v') with the DEM's own force
+    /// F_c (contacts, walls, gravity: `p.f`, which the DEM's half kick adds explicitly) inside
+    /// the implicit solve: `half` says on which side of the DEM step the kick is, so that the
+    /// DEM's explicit h F_c/m is taken out before (`After`) or after (`Before`) the solve and
+    /// the pair is exactly the implicit half step (a splitting that left F_c explicit would
+    /// settle a grain at the wrong drift velocity once β h/m is not small). The drag felt,
+    /// β (u_f − v'), is accumulated into the grain's force as the interval's mean.
+    pub fn kick(&mut self, p: &mut Particles, dt: f64, half: Half, time: f64) -> Result<()> {
         if self.state.len() != p.len() {
             return Err(Error::Unsupported(format!(
                 "coupling: {} grains but fluid forces for {} (call update after adding or removing grains)",
@@ -377,13 +395,36 @@ impl Coupler {
                 self.state.len()
             )));
         }
-        let bad = (&mut p.v, &p.m)
+        let per_step = self.scheme.drag_per_step();
+        let share = if self.last_interval > 0.0 {
+            dt / self.last_interval
+        } else {
+            0.0
+        };
+        let bad = (&mut p.v, (&p.m, &p.f))
             .into_par_iter()
-            .zip(self.state.par_iter())
+            .zip(self.state.par_iter_mut())
             .enumerate()
             .with_min_len(256)
-            .map(|(i, ((v, m), s))| {
-                *v += s.force.total() * (dt / m);
+            .map(|(i, ((v, (m, f)), s))| {
+                if per_step {
+                    // Backward Euler in the drag over the half kick (patankar_step.rs).
+                    let explicit = f * (dt / m);
+                    let base = match half {
+                        Half::Before => *v,
+                        Half::After => *v - explicit,
+                    };
+                    let a = s.beta * dt / m;
+                    let w = (base + explicit + s.force.pressure * (dt / m) + s.fluid_velocity * a)
+                        / (1.0 + a);
+                    s.force.drag += (s.fluid_velocity - w) * (s.beta * share);
+                    *v = match half {
+                        Half::Before => w - explicit,
+                        Half::After => w,
+                    };
+                } else {
+                    *v += s.force.total() * (dt / m);
+                }
                 // NaN fails the comparison too.
                 if v.norm() <= OVERFLOW_SPEED {
                     usize::MAX
@@ -437,6 +478,42 @@ impl Coupler {
             .collect();
         let beta: Vec<f64> = state.iter().map(|s| s.beta).collect();
         source::exchange(grid, kernel, slab_width, &p.x[..n], &explicit, &beta)
+    }
+}
+
+impl Coupler {
+    /// How the grains' flux will answer a pressure increment over the next interval
+    /// ([`grainlab::twophase::GrainResponse`]: per grain V² Δt/(m + m_a + β Δt) and
+    /// V β Δt/(m + m_a + β Δt), spread with the coupling kernel), from the last update's β
+    /// and interval. The Patankar form whatever the scheme: it is the mixture projection's
+    /// estimate, not the scheme's force.
+    pub fn grain_response(
+        &self,
+        p: &Particles,
+        grid: &Grid2,
+        kernel: &dyn Kernel,
+        slab_width: f64,
+    ) -> GrainResponse {
+        let n = self.state.len().min(p.len());
+        let dt = self.last_interval;
+        let mut mobility = Vec::with_capacity(n);
+        let mut entrained = Vec::with_capacity(n);
+        for (i, s) in self.state[..n].iter().enumerate() {
+            let volume = p.volume(i);
+            let added = if self.params.virtual_mass {
+                virtual_mass::added_mass(volume, self.params.fluid_density)
+            } else {
+                0.0
+            };
+            let den = p.m[i] + added + s.beta * dt;
+            mobility.push(volume * volume * dt / den);
+            entrained.push(volume * s.beta * dt / den);
+        }
+        let x = &p.x[..n];
+        GrainResponse {
+            mobility: source::per_volume(grid, kernel, slab_width, x, &mobility),
+            entrained: source::per_volume(grid, kernel, slab_width, x, &entrained),
+        }
     }
 }
 
@@ -499,12 +576,38 @@ pub fn advance<N: NormalModel, T: TangentialModel, R: RollingModel>(
 ) -> Result<()> {
     let dt = system.dt;
     coupler.update(&system.p, fluid, dt * steps as f64, system.time)?;
-    for _ in 0..steps {
-        coupler.kick(&mut system.p, 0.5 * dt, system.time)?;
-        system.advance(1)?;
-        coupler.kick(&mut system.p, 0.5 * dt, system.time)?;
+    coupler.dem_steps(system, steps)
+}
+
+/// Which side of a DEM step a [`Coupler::kick`] is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Half {
+    /// Before the DEM step (its first half kick follows).
+    Before,
+    /// After the DEM step (its second half kick precedes).
+    After,
+}
+
+impl Coupler {
+    /// `steps` DEM steps of `system`, each between two half kicks of the fluid force
+    /// ([`Coupler::kick`]), with the force of the last [`Coupler::update`].
+    pub fn dem_steps<N: NormalModel, T: TangentialModel, R: RollingModel>(
+        &mut self,
+        system: &mut System<N, T, R>,
+        steps: u64,
+    ) -> Result<()> {
+        let dt = system.dt;
+        if self.scheme.drag_per_step() {
+            // The kick before the first step reads the DEM's force: have it computed.
+            system.advance(0)?;
+        }
+        for _ in 0..steps {
+            self.kick(&mut system.p, 0.5 * dt, Half::Before, system.time)?;
+            system.advance(1)?;
+            self.kick(&mut system.p, 0.5 * dt, Half::After, system.time)?;
+        }
+        Ok(())
     }
-    Ok(())
 }
 
 #[cfg(test)]
