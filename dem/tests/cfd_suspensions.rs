@@ -1,5 +1,7 @@
 //! Free grains in the coupled volume-averaged fluid (Patankar on both sides): hindered settling
-//! against Richardson & Zaki (1954) and the onset of fluidisation against Ergun (1952).
+//! against Richardson & Zaki (1954) and the onset of fluidisation against Ergun (1952), with
+//! each coupling of [`COUPLINGS`]: the per-interval Patankar scheme with the fluid projection
+//! (the earlier default) and the default `patankar_step` scheme with the mixture projection.
 //!
 //! Scene: 1 mm glass beads (2500 kg/m³) in a viscous liquid (1000 kg/m³, 0.05 Pa s), so that
 //! the lone grain's terminal Reynolds number is ≈ 0.3 (the viscous regime of both laws); a box
@@ -15,7 +17,7 @@ use coupling_common::{coupler, grains_in_slab, Dem};
 use grainlab::closures::reference::{
     ergun_minimum_fluidisation, richardson_zaki_exponent, terminal_velocity, wen_yu_velocity,
 };
-use grainlab::closures::{self, DragSpec, SchemeSpec};
+use grainlab::closures::{self, DragSpec, ProjectionSpec, SchemeSpec};
 use grainlab::fluid::{Boundaries, Slip};
 use grainlab::grid::Grid2;
 use grainlab::kernel::Gaussian;
@@ -38,6 +40,15 @@ const DT: f64 = 1e-5;
 const STEPS: u64 = 10;
 /// Coupling cells across the box.
 const CELLS_X: usize = 4;
+/// The couplings every validation runs with: (scheme, projection).
+const COUPLINGS: [(SchemeSpec, ProjectionSpec); 2] = [
+    (SchemeSpec::Patankar, ProjectionSpec::Fluid),
+    (SchemeSpec::PatankarStep, ProjectionSpec::Mixture),
+];
+/// A coupling of [`COUPLINGS`], as the report names it.
+fn named((s, p): (SchemeSpec, ProjectionSpec)) -> String {
+    format!("{}/{}", s.name(), p.name())
+}
 
 /// A suspension: `nx × ny × nz` lattice sites of spacing a(φ) from height `z0`, in a box of
 /// `CELLS_X` coupling cells (width nx a) reaching `margin` cells above the top site.
@@ -54,18 +65,30 @@ fn suspension(
     z0: f64,
     margin: usize,
     drag: &DragSpec,
+    coupling: (SchemeSpec, ProjectionSpec),
 ) -> Suspension {
-    suspension_after(phi, (nx, ny, nz), z0, margin, (drag, FLUID), 0.0)
+    suspension_after(
+        phi,
+        (nx, ny, nz),
+        z0,
+        margin,
+        (drag, FLUID),
+        (0.0, false),
+        coupling,
+    )
 }
 
-/// [`suspension`] whose grains first settle for `dry` seconds without the fluid (a bed).
+/// [`suspension`] whose grains first settle for `dry` seconds without the fluid (a bed),
+/// under their buoyant weight g (1 − ρ_f/ρ_s) if `buoyant` (so that immersing them leaves
+/// their contacts loaded as before).
 fn suspension_after(
     phi: f64,
     (nx, ny, nz): (usize, usize, usize),
     z0: f64,
     margin: usize,
     (drag, medium): (&DragSpec, (f64, f64)),
-    dry: f64,
+    (dry, buoyant): (f64, bool),
+    (scheme, projection): (SchemeSpec, ProjectionSpec),
 ) -> Suspension {
     let a = D * (std::f64::consts::PI / (6.0 * phi)).cbrt();
     let (lx, w) = (nx as f64 * a, ny as f64 * a);
@@ -91,7 +114,12 @@ fn suspension_after(
         Wall::x_plane("right", lx, false),
     ];
     let mut dem = grains_in_slab(x, D, RHO_S, walls, DT, w);
+    let g = dem.scene.gravity;
+    if buoyant {
+        dem.scene.gravity = g * (1.0 - medium.0 / RHO_S);
+    }
     dem.advance((dry / DT).round() as u64).unwrap();
+    dem.scene.gravity = g;
     let height_cells = ((z0 + nz as f64 * a) / h).ceil() as usize + margin;
     let grid = Grid2::new(lx, height_cells as f64 * h, h);
     let kernel = Box::new(Gaussian::new(D));
@@ -106,18 +134,26 @@ fn suspension_after(
     )
     .unwrap();
     fluid.slip = Slip::uniform(&grid, 0.0);
-    let c: Coupler = coupler(drag, SchemeSpec::Patankar, medium, false);
-    let immersed = Immersed::new(fluid, c, kernel, STEPS, w, false);
+    let c: Coupler = coupler(drag, scheme, medium, false);
+    let mut immersed = Immersed::new(fluid, c, kernel, STEPS, w, false);
+    immersed.projection = projection;
     Suspension { dem, immersed, a }
 }
 
 impl Suspension {
     /// Runs for `t` seconds (whole coupling intervals).
     fn run(&mut self, t: f64) {
-        let n = (t / (DT * STEPS as f64)).round() as u64;
+        self.try_run(t).unwrap();
+    }
+
+    /// [`Suspension::run`], returning the coupled run's error.
+    fn try_run(&mut self, t: f64) -> grainlab::Result<()> {
+        let k = self.immersed.steps;
+        let n = (t / (DT * k as f64)).round() as u64;
         for _ in 0..n {
-            self.immersed.interval(&mut self.dem, STEPS).unwrap();
+            self.immersed.interval(&mut self.dem, k)?;
         }
+        Ok(())
     }
 
     /// Mean vertical velocity of the grains of indices `range` (m/s).
@@ -136,9 +172,13 @@ fn lone_terminal(drag: &DragSpec) -> f64 {
 /// Mean settling speed of the middle third of a suspension at solid fraction φ, averaged over
 /// 0.05–0.2 s (after the drag relaxation time m/β ≈ 3 ms, before the sediment rising from the
 /// floor or the top interface reach the middle), against the lone grain's u_t.
-fn hindered_ratio(drag: &DragSpec, phi: f64) -> (f64, f64) {
+fn hindered_ratio(
+    drag: &DragSpec,
+    phi: f64,
+    coupling: (SchemeSpec, ProjectionSpec),
+) -> (f64, f64) {
     let (nx, ny, nz) = (12, 3, 24);
-    let mut s = suspension(phi, (nx, ny, nz), 2.0 * D, 2, drag);
+    let mut s = suspension(phi, (nx, ny, nz), 2.0 * D, 2, drag, coupling);
     let per_row = nx * ny;
     let middle = (nz / 3) * per_row..(2 * nz / 3) * per_row;
     s.run(0.05);
@@ -162,17 +202,21 @@ fn hindered_settling_follows_richardson_zaki() {
     let re_t = FLUID.0 * D * u_t / FLUID.1;
     let n = richardson_zaki_exponent(re_t);
     println!("lone grain: u_t = {u_t:.4e} m/s, Re_t = {re_t:.3}, Richardson–Zaki n = {n:.3}");
-    for phi in [0.1, 0.2, 0.3, 0.4] {
-        let (ratio, phi_a) = hindered_ratio(&drag, phi);
-        let rz = (1.0 - phi_a).powf(n);
-        println!(
-            "φ = {phi_a:.3}: u/u_t = {ratio:.4}, Richardson–Zaki {rz:.4}, ratio {:.3}",
-            ratio / rz
-        );
-        assert!(
-            (ratio / rz - 1.0).abs() < 0.1,
-            "φ = {phi_a}: {ratio} vs {rz}"
-        );
+    for coupling in COUPLINGS {
+        for phi in [0.1, 0.2, 0.3, 0.4] {
+            let (ratio, phi_a) = hindered_ratio(&drag, phi, coupling);
+            let rz = (1.0 - phi_a).powf(n);
+            println!(
+                "{}: φ = {phi_a:.3}: u/u_t = {ratio:.4}, Richardson–Zaki {rz:.4}, ratio {:.3}",
+                named(coupling),
+                ratio / rz
+            );
+            assert!(
+                (ratio / rz - 1.0).abs() < 0.1,
+                "{}: φ = {phi_a}: {ratio} vs {rz}",
+                named(coupling)
+            );
+        }
     }
 }
 
@@ -181,9 +225,21 @@ fn hindered_settling_follows_richardson_zaki() {
 /// rest and, per U, the excess pressure at the floor over the grains' buoyant weight per unit
 /// floor area (the fluidisation experiment's Δp/(W/A)): a fixed bed carries less than its
 /// weight, a fluidised bed all of it.
-fn fluidisation(drag: &DragSpec, fractions: &[f64]) -> (f64, Vec<(f64, f64)>) {
+fn fluidisation(
+    drag: &DragSpec,
+    fractions: &[f64],
+    coupling: (SchemeSpec, ProjectionSpec),
+) -> (f64, Vec<(f64, f64)>) {
     let (nx, ny, nz) = (12, 3, 24);
-    let mut s = suspension_after(0.45, (nx, ny, nz), 0.5 * D, 3, (drag, WATER), 0.2);
+    let mut s = suspension_after(
+        0.45,
+        (nx, ny, nz),
+        0.5 * D,
+        3,
+        (drag, WATER),
+        (0.2, false),
+        coupling,
+    );
     s.run(0.05);
     let grid = s.immersed.grid();
     let w = s.immersed.slab_width;
@@ -245,12 +301,18 @@ fn onset(points: &[(f64, f64)]) -> f64 {
 #[test]
 fn fluidisation_starts_at_the_ergun_velocity() {
     let fractions = [0.3, 0.5, 0.7, 1.4, 1.7];
-    for drag in [DragSpec::Gidaspow {}, DragSpec::DiFelice {}] {
-        let (eps, points) = fluidisation(&drag, &fractions);
+    let runs = [
+        (DragSpec::Gidaspow {}, COUPLINGS[0]),
+        (DragSpec::DiFelice {}, COUPLINGS[0]),
+        (DragSpec::Gidaspow {}, COUPLINGS[1]),
+    ];
+    for (drag, coupling) in runs {
+        let (eps, points) = fluidisation(&drag, &fractions, coupling);
         let u_e = ergun_minimum_fluidisation(eps, D, RHO_S, WATER.0, WATER.1, G);
         let u_mf = onset(&points);
         println!(
-            "{drag:?}: bed ε = {eps:.3}, Ergun U_mf = {u_e:.4e} m/s (Wen–Yu {:.4e}), onset {u_mf:.4e} m/s, ratio {:.3}; (U, ∇p'/weight): {points:.4?}",
+            "{drag:?} {}: bed ε = {eps:.3}, Ergun U_mf = {u_e:.4e} m/s (Wen–Yu {:.4e}), onset {u_mf:.4e} m/s, ratio {:.3}; (U, ∇p'/weight): {points:.4?}",
+            named(coupling),
             wen_yu_velocity(D, RHO_S, WATER.0, WATER.1, G),
             u_mf / u_e
         );
@@ -265,6 +327,72 @@ fn fluidisation_starts_at_the_ergun_velocity() {
                 (u_mf / u_e - 1.0).abs() < 0.1,
                 "onset {u_mf} vs Ergun {u_e}"
             );
+        }
+    }
+}
+
+/// The liquid of the viscous collapse cases (1010 kg/m³, 0.74 Pa s, St ≈ 0.15): where the
+/// porosity–pressure loop of the fluid projection is unstable at any useful interval.
+const VISCOUS: (f64, f64) = (1010.0, 0.74);
+
+/// A bed settled under its buoyant weight, immersed in the viscous liquid at hydrostatic rest
+/// and coupled at 50 DEM steps per interval (Δt_c = 5e-4 s, Δt_c β/m ≈ 20 for these grains):
+/// the exact solution is rest, with the hydrostatic pressure. The fluid projection
+/// (porosity–pressure loop explicit) must blow up there, stopped by the guard with the
+/// grain named; the mixture projection with the drag at every DEM step must stay at rest:
+/// excess pressure below 1 % of ρ_f g d, no grain faster than the same bed's creep without
+/// the fluid.
+#[test]
+fn a_bed_in_a_viscous_liquid_stays_at_rest_at_fifty_steps_per_interval() {
+    let drag = DragSpec::DiFelice {};
+    let bed = |coupling| {
+        let mut s = suspension_after(
+            0.45,
+            (12, 3, 24),
+            0.5 * D,
+            3,
+            (&drag, VISCOUS),
+            (0.4, true),
+            coupling,
+        );
+        s.immersed.steps = 50;
+        s
+    };
+    // The creep of the settled bed without the fluid, over the same 0.05 s.
+    let mut dry = bed(COUPLINGS[1]);
+    let g = dry.dem.scene.gravity;
+    dry.dem.scene.gravity = g * (1.0 - VISCOUS.0 / RHO_S);
+    dry.dem.advance((0.05 / DT).round() as u64).unwrap();
+    let creep = dry.dem.p.v.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    for coupling in COUPLINGS {
+        let mut s = bed(coupling);
+        let out = s.try_run(0.05);
+        let name = named(coupling);
+        match coupling.1 {
+            ProjectionSpec::Fluid => {
+                let e = out.expect_err("the fluid projection must blow up here").to_string();
+                println!("{name} at 50 DEM steps per interval: {e}");
+                assert!(e.contains("particle"), "{e}");
+            }
+            ProjectionSpec::Mixture => {
+                out.unwrap();
+                let f = &s.immersed.fluid;
+                let excess = f
+                    .fluid
+                    .p
+                    .iter()
+                    .zip(&f.p_hydrostatic)
+                    .map(|(p, h)| (p - h).abs())
+                    .fold(0.0, f64::max);
+                let v = s.dem.p.v.iter().map(|v| v.norm()).fold(0.0, f64::max);
+                let scale = VISCOUS.0 * G * D;
+                println!(
+                    "{name} at 50 DEM steps per interval: max |p - p_h| = {excess:.3e} Pa ({:.2e} ρ_f g d), max grain speed {v:.3e} m/s (the bed's own creep {creep:.3e} m/s)",
+                    excess / scale
+                );
+                assert!(excess < 0.01 * scale, "{name}: excess {excess} Pa");
+                assert!(v <= creep.max(1e-6), "{name}: {v} vs creep {creep}");
+            }
         }
     }
 }
