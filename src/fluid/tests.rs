@@ -290,8 +290,9 @@ fn heavy_column_behind_a_gate_stays_at_rest() {
     assert!(um.max(wm) < 1e-12, "spurious speed {um:e}, {wm:e}");
 }
 
-#[test]
-fn projection_meets_a_divergence_target() {
+/// The projection of a fixed wavy velocity on a 6 × 5 open box with variable face densities
+/// and a divergence target, with `partner` (its face fields drawn from `partner_seed`).
+fn project(partner_seed: Option<f64>) -> (Velocity, Vec<f64>, ProjectionInfo, Vec<f64>, Grid2) {
     let g = Grid2 {
         nx: 6,
         nz: 5,
@@ -321,6 +322,24 @@ fn projection_meets_a_divergence_target() {
     let rho_w = vec![7.0; g.len_at(Location::FaceZ)];
     let target: Vec<f64> = (0..g.len()).map(|c| 0.1 * c as f64).collect();
     let mut dp = vec![0.0; g.len()];
+    let field = |n: usize, a: f64| -> Vec<f64> {
+        (0..n)
+            .map(|j| a * (1.0 + (j as f64 * 1.3).sin().abs()))
+            .collect()
+    };
+    let (nu, nw) = (g.len_at(Location::FaceX), g.len_at(Location::FaceZ));
+    let fields = partner_seed.map(|a| {
+        [
+            field(nu, a),
+            field(nw, a),
+            field(nu, 25.0 * a),
+            field(nw, 25.0 * a),
+        ]
+    });
+    let partner = fields.as_ref().map(|[mu, mw, eu, ew]| Partner {
+        mobility: (mu, mw),
+        entrained: (eu, ew),
+    });
     let info = proj
         .solve(
             &ProjectionParams {
@@ -332,12 +351,44 @@ fn projection_meets_a_divergence_target() {
                 rho_w: &rho_w,
                 target: Some(&target),
                 blocked: None,
-                partner: None,
+                partner,
             },
             &mut v,
             &mut dp,
         )
         .unwrap();
+    (v, dp, info, target, g)
+}
+
+#[test]
+fn projection_meets_a_divergence_target() {
+    let (_, dp, info, _, _) = project(None);
     assert!(info.max_divergence_error < 1e-10, "{info:?}");
     assert!(dp.iter().any(|&p| p != 0.0));
+}
+
+/// With a partner phase the mixture meets the target (the residual check measures the fluid's
+/// flux plus the partner's answer), the fluid alone does not: it answers only its share; and
+/// the larger conductance gives a smaller pressure increment.
+#[test]
+fn the_mixture_projection_meets_the_mixture_target() {
+    let (v0, dp0, _, target, g) = project(None);
+    let (v, dp, info) = {
+        let (v, dp, info, _, _) = project(Some(0.02));
+        (v, dp, info)
+    };
+    assert!(info.max_divergence_error < 1e-10, "{info:?}");
+    let own = (0..g.nz)
+        .flat_map(|k| (0..g.nx).map(move |i| (i, k)))
+        .map(|(i, k)| (v.divergence(&g, i, k) - target[g.idx(i, k)]).abs())
+        .fold(0.0, f64::max);
+    assert!(own > 1e-3, "the fluid alone met the target: {own}");
+    let norm = |p: &[f64]| p.iter().map(|x| x * x).sum::<f64>().sqrt();
+    assert!(norm(&dp) < norm(&dp0), "{} vs {}", norm(&dp), norm(&dp0));
+    assert_ne!(v.u, v0.u);
+    // A partner that does not answer (M = E = 0) changes nothing, bit for bit.
+    let (vz, dpz, _, _, _) = project(Some(0.0));
+    assert_eq!(dpz, dp0);
+    assert_eq!(vz.u, v0.u);
+    assert_eq!(vz.w, v0.w);
 }
