@@ -86,6 +86,7 @@ fn fluid_properties<'a>(
         target: None,
         blocked: if gate_open { None } else { setup.gate.as_ref() },
         drag: None,
+        partner: None,
     }
 }
 

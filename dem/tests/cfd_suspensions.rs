@@ -172,11 +172,7 @@ fn lone_terminal(drag: &DragSpec) -> f64 {
 /// Mean settling speed of the middle third of a suspension at solid fraction φ, averaged over
 /// 0.05–0.2 s (after the drag relaxation time m/β ≈ 3 ms, before the sediment rising from the
 /// floor or the top interface reach the middle), against the lone grain's u_t.
-fn hindered_ratio(
-    drag: &DragSpec,
-    phi: f64,
-    coupling: (SchemeSpec, ProjectionSpec),
-) -> (f64, f64) {
+fn hindered_ratio(drag: &DragSpec, phi: f64, coupling: (SchemeSpec, ProjectionSpec)) -> (f64, f64) {
     let (nx, ny, nz) = (12, 3, 24);
     let mut s = suspension(phi, (nx, ny, nz), 2.0 * D, 2, drag, coupling);
     let per_row = nx * ny;
@@ -370,7 +366,9 @@ fn a_bed_in_a_viscous_liquid_stays_at_rest_at_fifty_steps_per_interval() {
         let name = named(coupling);
         match coupling.1 {
             ProjectionSpec::Fluid => {
-                let e = out.expect_err("the fluid projection must blow up here").to_string();
+                let e = out
+                    .expect_err("the fluid projection must blow up here")
+                    .to_string();
                 println!("{name} at 50 DEM steps per interval: {e}");
                 assert!(e.contains("particle"), "{e}");
             }
