@@ -363,14 +363,26 @@ pub enum RollingSpec {
 }
 
 /// Column preparation: fill behind the gate, settle, cut at H0, settle again.
-#[derive(Debug, Clone, Deserialize)]
+///
+/// The `Debug` text (which `cfddem` fingerprints packings with) prints `compaction` only when
+/// the case gives it and never `load` (the fingerprint adds the fluid density itself when the
+/// resolved load is buoyant), so that the packings of cases written before these keys existed
+/// keep their key, and a dry preparation has the dry key whatever the fluid.
+#[derive(Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Prepare {
     /// Simulated time of each settling stage (s).
     pub settle_time: f64,
     /// Settling stops early once the kinetic energy per grain falls below this fraction of
-    /// m g d.
+    /// m g' d (g' the preparation's gravity, see [`PrepareLoad`]).
     pub rest_threshold: f64,
+    /// What weight the grains settle under; [`Case::prepare_load`] resolves the default.
+    #[serde(default)]
+    pub load: Option<PrepareLoad>,
+    /// How the first settling stage compacts the column (default: `frictionless` when
+    /// `column.packing` >= 0.62, `frictional` otherwise; resolved by `cfddem`).
+    #[serde(default)]
+    pub compaction: Option<Compaction>,
 }
 
 impl Default for Prepare {
@@ -378,8 +390,45 @@ impl Default for Prepare {
         Prepare {
             settle_time: 1.0,
             rest_threshold: 1e-6,
+            load: None,
+            compaction: None,
         }
     }
+}
+
+impl std::fmt::Debug for Prepare {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut s = f.debug_struct("Prepare");
+        s.field("settle_time", &self.settle_time)
+            .field("rest_threshold", &self.rest_threshold);
+        if let Some(c) = &self.compaction {
+            s.field("compaction", c);
+        }
+        s.finish()
+    }
+}
+
+/// The weight the column is settled under (`dem.prepare.load`).
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum PrepareLoad {
+    /// The buoyant weight (ρ_s − ρ_f) V g, as the immersed run loads the contacts: gravity
+    /// g (1 − ρ_f/ρ_s) during the preparation (the fluid itself is not simulated). Needs a
+    /// fluid; the default when there is one.
+    Buoyant,
+    /// The full weight ρ_s V g; the default without a fluid.
+    Dry,
+}
+
+/// How the first settling stage (before the cut at H0) compacts the column
+/// (`dem.prepare.compaction`). The second stage always has the case's friction.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Compaction {
+    /// μ = μ_r = 0 between grains and on the walls: a dense random packing.
+    Frictionless,
+    /// The case's friction: a loose packing.
+    Frictional,
 }
 
 /// LIGGGHTS-only settings.
@@ -421,6 +470,28 @@ impl Case {
     /// Mean grain diameter (m).
     pub fn mean_diameter(&self) -> f64 {
         self.grains.size.mean_diameter()
+    }
+
+    /// The weight the column is prepared under: `dem.prepare.load`, default `buoyant` with a
+    /// fluid and `dry` without.
+    pub fn prepare_load(&self) -> PrepareLoad {
+        self.dem
+            .prepare
+            .load
+            .unwrap_or(if self.fluid.properties().is_some() {
+                PrepareLoad::Buoyant
+            } else {
+                PrepareLoad::Dry
+            })
+    }
+
+    /// Gravity of the preparation as a fraction of g: 1 − ρ_f/ρ_s under the buoyant load, 1
+    /// dry.
+    pub fn prepare_gravity_factor(&self) -> f64 {
+        match (self.prepare_load(), self.fluid.properties()) {
+            (PrepareLoad::Buoyant, Some((rho_f, _))) => 1.0 - rho_f / self.grains.density,
+            _ => 1.0,
+        }
     }
 
     /// Spacing of the output grid (m).
@@ -618,6 +689,26 @@ impl Case {
         }
         positive("dem.prepare.settle_time", dem.prepare.settle_time)?;
         positive("dem.prepare.rest_threshold", dem.prepare.rest_threshold)?;
+        if self.prepare_load() == PrepareLoad::Buoyant {
+            match self.fluid.properties() {
+                None => {
+                    return Err(Error::value(
+                        "dem.prepare.load",
+                        "= \"buoyant\" needs a fluid (fluid.medium is \"none\"): remove the key or use \"dry\"",
+                    ))
+                }
+                Some((rho_f, _)) if rho_f >= self.grains.density => {
+                    return Err(Error::value(
+                        "dem.prepare.load",
+                        format!(
+                            "= \"buoyant\" (the default with a fluid): the grains ({} kg/m³) do not sink in the fluid ({rho_f} kg/m³); use load = \"dry\"",
+                            self.grains.density
+                        ),
+                    ))
+                }
+                _ => {}
+            }
+        }
         if let Some(n) = self.liggghts.ranks {
             if n == 0 {
                 return Err(Error::value("liggghts.ranks", "must be at least 1"));

@@ -205,3 +205,80 @@ fn unknown_key_or_model_in_a_sub_model_table_is_named() {
     ));
     assert!(e.contains("stiffness"), "{e}");
 }
+
+/// SMALL in water.
+fn in_water(text: &str) -> String {
+    text.replace("medium = \"none\"", "medium = \"water\"")
+}
+
+#[test]
+fn preparation_load_defaults_to_buoyant_with_a_fluid_and_dry_without() {
+    let dry = Case::from_toml(SMALL).unwrap();
+    assert_eq!(dry.prepare_load(), PrepareLoad::Dry);
+    assert_eq!(dry.prepare_gravity_factor(), 1.0);
+    let wet = Case::from_toml(&in_water(SMALL)).unwrap();
+    assert_eq!(wet.prepare_load(), PrepareLoad::Buoyant);
+    assert!((wet.prepare_gravity_factor() - 0.6).abs() < 1e-12);
+    let given = Case::from_toml(&in_water(&with_dem(
+        "prepare = { settle_time = 1.0, rest_threshold = 1e-6, load = \"dry\" }",
+    )))
+    .unwrap();
+    assert_eq!(given.prepare_load(), PrepareLoad::Dry);
+    assert_eq!(given.prepare_gravity_factor(), 1.0);
+}
+
+#[test]
+fn preparation_keys_are_read_and_printed_only_when_given() {
+    let case = Case::from_toml(&with_dem(
+        "prepare = { settle_time = 1.0, rest_threshold = 1e-6, compaction = \"frictional\" }",
+    ))
+    .unwrap();
+    assert_eq!(case.dem.prepare.compaction, Some(Compaction::Frictional));
+    assert!(format!("{:?}", case.dem).contains("compaction: Frictional"));
+    let plain = Case::from_toml(SMALL).unwrap();
+    let text = format!("{:?}", plain.dem.prepare);
+    assert!(
+        !text.contains("load") && !text.contains("compaction"),
+        "{text}"
+    );
+}
+
+#[test]
+fn unknown_preparation_key_or_value_is_named() {
+    let e = err(&with_dem(
+        "prepare = { settle_time = 1.0, rest_threshold = 1e-6, lod = \"dry\" }",
+    ));
+    assert!(e.contains("lod"), "{e}");
+    let e = err(&in_water(&with_dem(
+        "prepare = { settle_time = 1.0, rest_threshold = 1e-6, load = \"wet\" }",
+    )));
+    assert!(e.contains("wet") && e.contains("load"), "{e}");
+    let e = err(&with_dem(
+        "prepare = { settle_time = 1.0, rest_threshold = 1e-6, compaction = \"tight\" }",
+    ));
+    assert!(e.contains("tight") && e.contains("compaction"), "{e}");
+}
+
+#[test]
+fn buoyant_preparation_without_a_fluid_or_with_floating_grains_is_refused_by_key() {
+    let e = err(&with_dem(
+        "prepare = { settle_time = 1.0, rest_threshold = 1e-6, load = \"buoyant\" }",
+    ));
+    assert!(e.contains("dem.prepare.load") && e.contains("fluid"), "{e}");
+    let heavy = SMALL.replace(
+        "medium = \"none\"",
+        "medium = \"custom\"\ndensity = 3000.0\nviscosity = 0.01",
+    );
+    let e = err(&heavy);
+    assert!(e.contains("dem.prepare.load") && e.contains("dry"), "{e}");
+    Case::from_toml(&with_dem_in(
+        &heavy,
+        "prepare = { settle_time = 1.0, rest_threshold = 1e-6, load = \"dry\" }",
+    ))
+    .unwrap();
+}
+
+/// `text` with these lines added to its `[dem]` table.
+fn with_dem_in(text: &str, lines: &str) -> String {
+    text.replace("[dem]\n", &format!("[dem]\n{lines}\n"))
+}
