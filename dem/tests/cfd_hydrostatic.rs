@@ -1,13 +1,14 @@
 //! A fluid-filled box with a packed bed at rest stays at rest: the grains feel their
 //! buoyancy and the pressure stays hydrostatic.
 //!
-//! The tiny test column is settled dry, its gate kept closed, then immersed in water at
-//! hydrostatic rest and coupled for 0.1 s (Patankar, Di Felice). Immersion takes (ρ_f/ρ_s) of
-//! the weight off the contacts, so the bed relaxes elastically by a fraction of the static
-//! overlap; everything must stay small against the scales of the problem.
+//! The tiny test column is settled under its buoyant weight (the default preparation of an
+//! immersed case, gravity g (1 − ρ_f/ρ_s)), its gate kept closed, then immersed in water at
+//! hydrostatic rest and coupled for 0.1 s (Patankar, Di Felice). Its contacts carry at t = 0
+//! the load the fluid leaves them, so nothing should move more than the dry column (settled
+//! and run dry) creeps.
 //!
 //! The exchange kernel is the Gaussian of width 2 d (semi-resolved). With the cell kernel the
-//! same test fails: its fastest grain moves at 4.2e-3 m/s, 4× the dry bed's creep (3.5e-2 m/s
+//! same test failed (measured with the dry preparation of before): its fastest grain moves at 4.2e-3 m/s, 4× the dry bed's creep (3.5e-2 m/s
 //! before the fluid took the drag's reaction implicitly; docs/cfddem.md, "Known
 //! limitations").
 use grainlab::case::Case;
@@ -72,12 +73,14 @@ fn bed_at_rest(kernel: &str) {
         + &format!("\n[coupling]\nkernel = {kernel}\n");
     let case = Case::from_toml(&text).unwrap();
     let (vmax, umax, excess, buoy, drag) = with_law(&case, Job(&case, true));
-    let vdry = with_law(&case, Job(&case, false)).0;
-    println!("dry bed, same packing, same 0.1 s: max grain speed {vdry:.3e} m/s");
+    let dry = Case::from_toml(include_str!("../../cases/test_collapse_tiny.toml")).unwrap();
+    let vdry = with_law(&dry, Job(&dry, false)).0;
+    println!("dry bed, dry packing, same 0.1 s: max grain speed {vdry:.3e} m/s");
     println!("max grain speed {vmax:.3e} m/s, max fluid speed {umax:.3e} m/s, max |p - p_h| {excess:.3e} Pa, buoyancy error {buoy:.3e}, max drag/weight {drag:.3e}");
     // The dry packing is not perfectly at rest either (it creeps at vdry after the
-    // preparation); immersed, the grains must move no more than that (the fluid at rest only
-    // adds buoyancy and damping) and the fluid only as fast as the grains displace it.
+    // preparation); immersed, the buoyant packing's grains must move no more than that (the
+    // fluid at rest only adds buoyancy and damping) and the fluid only as fast as the grains
+    // displace it.
     assert!(vmax <= vdry, "grains move: {vmax} m/s, dry {vdry} m/s");
     assert!(
         umax <= vdry,
