@@ -187,8 +187,8 @@ fn run(args: RunArgs, threads: usize, quiet: bool) -> CliResult {
 fn print_run_summary(case: &Case, info: &RunInfo, threads: usize, out: &Path) {
     if let Some(p) = &info.prepared {
         println!(
-            "prepared: {} grains inserted, {} kept, packing {:.4}, {:.3} s settled ({:.1} s wall)",
-            p.inserted, p.kept, p.packing, p.settle_time, info.prepare_wall_time
+            "prepared: {} grains inserted, {} kept, packing {:.4} (interior {:.4}), {:.3} s settled ({:.1} s wall)",
+            p.inserted, p.kept, p.packing, p.interior, p.settle_time, info.prepare_wall_time
         );
     }
     println!(
@@ -305,10 +305,11 @@ fn prepare(path: &Path, out: PathBuf, threads: usize, quiet: bool) -> CliResult 
     )?;
     if !quiet {
         println!(
-            "{} grains inserted, {} kept, packing {:.4}, {:.3} s settled in {} steps; saved {}",
+            "{} grains inserted, {} kept, packing {:.4} (interior {:.4}), {:.3} s settled in {} steps; saved {}",
             info.inserted,
             info.kept,
             info.packing,
+            info.interior,
             info.settle_time,
             info.steps,
             out.display()
