@@ -380,6 +380,12 @@ fn check(case: &Case) {
     );
     println!("contact law: {}", grainlab_dem::with_law(case, Describe));
     println!(
+        "preparation: load {:?}, gravity {:.4} g during settling, compaction {:?} (first stage; the second has the grains' friction)",
+        case.prepare_load(),
+        case.prepare_gravity_factor(),
+        grainlab_dem::prepare::compaction(case)
+    );
+    println!(
         "time step: dt = {:.3e} s = {:.3} Rayleigh time (T_R = {:.3e} s of the smallest grain; bound {} T_R)",
         dt,
         dt / tr,
