@@ -6,11 +6,13 @@
 //!    kernel ([`GridFluid`]);
 //! 2. `grain_forces`: [`Coupler::update`] (Patankar or explicit, `coupling.scheme`);
 //! 3. `dem`: k DEM steps, each wrapped in two half kicks of the fluid force
-//!    (as [`crate::coupling::advance`]);
+//!    ([`Coupler::dem_steps`]; with `patankar_step` the kicks take the drag implicitly);
 //! 4. `deposit`: the new fluid fraction εⁿ⁺¹ and the reaction force density f from the
-//!    grains, with the same kernel;
-//! 5. `fluid`: one step of the volume-averaged fluid ([`VolumeAveragedFluid::step`]) over
-//!    Δt_c with ∇·u = −(εⁿ⁺¹ − εⁿ)/Δt_c. A failure of its solver stops the run with
+//!    grains, with the same kernel, and with `coupling.projection = "mixture"` the grains'
+//!    expected answer to a pressure increment ([`Coupler::grain_response`]);
+//! 5. `fluid`: one step of the volume-averaged fluid ([`VolumeAveragedFluid::step_mixture`])
+//!    over Δt_c with ∇·u = −(εⁿ⁺¹ − εⁿ)/Δt_c (the fluid's share of it with the mixture
+//!    projection, the grains answering the rest). A failure of its solver stops the run with
 //!    [`grainlab::Error::Solver`] (stage, cell or face, the interval's start time), the fluid
 //!    left in its last good state.
 use super::{fluid_fraction, solid_fraction, VolumeAveragedFluid};
