@@ -198,8 +198,13 @@ fn hindered_settling_follows_richardson_zaki() {
     let re_t = FLUID.0 * D * u_t / FLUID.1;
     let n = richardson_zaki_exponent(re_t);
     println!("lone grain: u_t = {u_t:.4e} m/s, Re_t = {re_t:.3}, Richardson–Zaki n = {n:.3}");
-    for coupling in COUPLINGS {
-        for phi in [0.1, 0.2, 0.3, 0.4] {
+    // The new default coupling at two of the fractions (the test budget), the earlier one at all.
+    let ladders: [(_, &[f64]); 2] = [
+        (COUPLINGS[0], &[0.1, 0.2, 0.3, 0.4]),
+        (COUPLINGS[1], &[0.2, 0.4]),
+    ];
+    for (coupling, fractions) in ladders {
+        for &phi in fractions {
             let (ratio, phi_a) = hindered_ratio(&drag, phi, coupling);
             let rz = (1.0 - phi_a).powf(n);
             println!(

@@ -84,16 +84,22 @@ fn a_killed_dry_run_resumes_bit_for_bit() {
 #[test]
 fn a_killed_immersed_run_resumes_bit_for_bit() {
     let _serial = serial();
-    let dir = tempfile::tempdir().unwrap();
-    let text = tiny_text().replace("[column]", "[fluid]\nmedium = \"water\"\n\n[column]")
-        + "\n[coupling]\nkernel = { model = \"gaussian\", width = 4e-3 }\nvirtual_mass = true\n";
-    let (case, packing) = case_with_packing(dir.path(), "water.toml", &text);
-    let args = ["--packing", packing.to_str().unwrap(), "--steps", "2000"];
-    let (reference, _) = kill_resume_compare(BIN, &case, &args, dir.path(), 4, |_| {});
-    let vars = grainlab::io::read_all_variables(&reference).unwrap();
-    let p = &vars.iter().find(|(n, _)| n == "p_excess").unwrap().1;
-    assert!(
-        p.iter().any(|&x| x != 0.0),
-        "the fluid never moved: nothing was tested"
-    );
+    // The default coupling (patankar_step, mixture projection: the kicks accumulate the drag
+    // the fluid gets back) and the per-interval Patankar scheme with the added mass (the
+    // checkpoint holds the previous fluid velocity).
+    for coupling in ["", "scheme = \"patankar\"\nvirtual_mass = true\n"] {
+        let dir = tempfile::tempdir().unwrap();
+        let text = tiny_text().replace("[column]", "[fluid]\nmedium = \"water\"\n\n[column]")
+            + "\n[coupling]\nkernel = { model = \"gaussian\", width = 4e-3 }\n"
+            + coupling;
+        let (case, packing) = case_with_packing(dir.path(), "water.toml", &text);
+        let args = ["--packing", packing.to_str().unwrap(), "--steps", "2000"];
+        let (reference, _) = kill_resume_compare(BIN, &case, &args, dir.path(), 4, |_| {});
+        let vars = grainlab::io::read_all_variables(&reference).unwrap();
+        let p = &vars.iter().find(|(n, _)| n == "p_excess").unwrap().1;
+        assert!(
+            p.iter().any(|&x| x != 0.0),
+            "{coupling}: the fluid never moved: nothing was tested"
+        );
+    }
 }
