@@ -9,8 +9,23 @@
 //!
 //! or, for the two-fluid model ([`crate::two_fluid`]), with the stages `pore_pressure` and
 //! `grains` between `fluid` and `interface`, which then carries c and φ with u_s;
-//! with Δt = min(cfl / (max|u|/dx + max|w|/dz), max_dt) from uⁿ; the interface is sub-stepped
-//! if uⁿ⁺¹ is faster than the Courant limit 1/2 of its sweeps.
+//! with Δt = min(cfl / (max|u|/dx + max|w|/dz), max_dt) from uⁿ (and, with a ramp, at most
+//! start · growthⁿ at step n); the interface is sub-stepped if uⁿ⁺¹ is faster than the
+//! Courant limit 1/2 of its sweeps.
+//!
+//! # Time schemes
+//!
+//! `euler` (the default) evaluates the properties once, from uⁿ: the μ(I) viscosity
+//! η = μ(I) p/|γ̇| lags the velocity by a step, a first-order error that is largest where the
+//! flow starts from rest (η = η_max wherever γ̇ = 0, so the first step from rest barely moves
+//! the column). `picard` then re-evaluates the properties at
+//! u = (1 − θ) uⁿ + θ u⁽ᵏ⁾, p likewise (c stays cⁿ), and redoes the fluid step from uⁿ, pⁿ
+//! with them, `iterations` times (θ = `level`: 1 the viscosity of the new time level,
+//! the backward-Euler-consistent one; 0.5 the midpoint). The pore-pressure, grain and
+//! interface stages follow once, with the last fluid step. `extrapolated` evaluates them once,
+//! at uⁿ + θ r (uⁿ − uⁿ⁻¹), r = min(Δtₙ/Δtₙ₋₁, 2), p likewise (the Euler step's at the first
+//! step): the viscosity of the time level tⁿ + θΔtₙ to first order, for one solve a step;
+//! uⁿ⁻¹, pⁿ⁻¹ and Δtₙ₋₁ are part of the state ([`Model::previous`]).
 use crate::error::{Error, Result};
 use crate::interface;
 use crate::properties::{self, Mixture, Properties, WallLaw};
@@ -46,10 +61,55 @@ pub struct Config {
     pub cfl: f64,
     /// Largest time step (s).
     pub max_dt: f64,
+    /// Re-solves of the fluid step with re-evaluated properties (none: `euler`).
+    pub picard: Picard,
+    /// The time level θ of the properties extrapolated from the last two steps (none: not
+    /// the `extrapolated` scheme).
+    pub extrapolate: Option<f64>,
+    /// A ramp of the time step from the first step (none: Δt from the Courant and max_dt
+    /// limits alone).
+    pub ramp: Option<Ramp>,
     /// Tolerances of both linear solves.
     pub solver: SolverParams,
     /// How both linear systems are solved.
     pub method: SolverMethod,
+}
+
+/// The state one step back, for the `extrapolated` scheme.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Previous {
+    /// uⁿ⁻¹.
+    pub vel: fluid::Velocity,
+    /// pⁿ⁻¹ (Pa).
+    pub p: Vec<f64>,
+    /// Δtₙ₋₁ (s).
+    pub dt: f64,
+}
+
+/// The Picard re-solves of a step ([`Model::step`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Picard {
+    /// Re-solves per step (0: the Euler step alone).
+    pub iterations: usize,
+    /// Time level θ ∈ (0, 1] of the re-evaluated properties.
+    pub level: f64,
+}
+
+/// A geometric ramp of the time step: step n (from 0) is at most start · growthⁿ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ramp {
+    /// The first step's largest Δt (s).
+    pub start: f64,
+    /// Growth factor per step (> 1).
+    pub growth: f64,
+}
+
+impl Ramp {
+    /// The largest Δt of step `n` (s).
+    pub fn limit(&self, n: u64) -> f64 {
+        // growthⁿ overflows to infinity harmlessly past the cap
+        self.start * self.growth.powf(n as f64)
+    }
 }
 
 /// The scene: grid, boundaries, gravity, initial grain fraction and the gate.
@@ -118,6 +178,8 @@ pub struct Model {
     pub steps: u64,
     /// The two-fluid part (`None`: the one-phase model).
     pub two: Option<TwoFluid>,
+    /// uⁿ⁻¹, pⁿ⁻¹ and Δtₙ₋₁ of the `extrapolated` scheme (`None` before its first step).
+    pub previous: Option<Previous>,
     gate_open: bool,
 }
 
@@ -155,6 +217,7 @@ impl Model {
             fluid,
             time: 0.0,
             steps: 0,
+            previous: None,
         };
         m.update_properties();
         let props = fluid_properties(&m.props, &m.setup, m.gate_open);
@@ -169,20 +232,42 @@ impl Model {
     }
 
     fn update_properties(&mut self) {
+        let (vel, p) = (&self.fluid.vel, &self.fluid.p);
+        Model::evaluate_properties(
+            &self.setup,
+            &self.config,
+            &self.c,
+            vel,
+            p,
+            self.two.as_mut(),
+            &mut self.props,
+        );
+    }
+
+    /// The properties stage at velocity `vel` and pressure `p`.
+    fn evaluate_properties(
+        setup: &Setup,
+        config: &Config,
+        c: &[f64],
+        vel: &fluid::Velocity,
+        p: &[f64],
+        two: Option<&mut TwoFluid>,
+        props: &mut Properties,
+    ) {
         let inp = properties::Inputs {
-            grid: &self.setup.grid,
-            bc: &self.setup.bc,
-            c: &self.c,
-            vel: &self.fluid.vel,
-            p: &self.fluid.p,
-            rheology: &self.config.rheology,
-            mixture: &self.config.mixture,
-            walls: &self.config.walls,
-            gravity: self.setup.gravity,
+            grid: &setup.grid,
+            bc: &setup.bc,
+            c,
+            vel,
+            p,
+            rheology: &config.rheology,
+            mixture: &config.mixture,
+            walls: &config.walls,
+            gravity: setup.gravity,
         };
-        match self.two.as_mut() {
-            Some(t) => t.properties(&inp, &mut self.props),
-            None => properties::update(&inp, &mut self.props),
+        match two {
+            Some(t) => t.properties(&inp, props),
+            None => properties::update(&inp, props),
         }
     }
 
@@ -195,7 +280,11 @@ impl Model {
         let grains = self.two.as_ref().map_or(f64::INFINITY, |t| {
             fluid::cfl_time_step(&self.setup.grid, &t.state.grains, self.config.cfl)
         });
-        cfl.min(grains).min(self.config.max_dt).min(limit)
+        let ramp = self
+            .config
+            .ramp
+            .map_or(f64::INFINITY, |r| r.limit(self.steps));
+        cfl.min(grains).min(self.config.max_dt).min(ramp).min(limit)
     }
 
     /// The velocity the grains move with: u_s (two-fluid) or the mixture's.
@@ -230,7 +319,14 @@ impl Model {
             }));
         }
         // properties
-        self.update_properties();
+        match (self.config.extrapolate, &self.previous) {
+            (Some(theta), Some(prev)) => {
+                let r = theta * (dt / prev.dt).min(2.0);
+                let (v0, p0) = (prev.vel.clone(), prev.p.clone());
+                self.blended_properties(&v0, &p0, 1.0 + r);
+            }
+            _ => self.update_properties(),
+        }
         // fluid: advection, acceleration, viscous_term, projection
         let params = StepParams {
             dt,
@@ -239,11 +335,35 @@ impl Model {
             advect: true,
         };
         let props = fluid_properties(&self.props, &self.setup, self.gate_open);
-        let old = self.two.as_ref().map(|_| self.fluid.vel.clone());
-        let info = self
+        let picard = self.config.picard;
+        let old = (self.two.is_some() || picard.iterations > 0 || self.config.extrapolate.is_some())
+            .then(|| (self.fluid.vel.clone(), self.fluid.p.clone()));
+        let mut info = self
             .fluid
             .step(&params, &props)
             .map_err(|e| Error::solver(self.time, self.steps, e))?;
+        if let (Some((v0, p0)), true) = (&old, picard.iterations > 0) {
+            for _ in 0..picard.iterations {
+                self.blended_properties(v0, p0, picard.level);
+                self.fluid.vel.clone_from(v0);
+                self.fluid.p.clone_from(p0);
+                let props = fluid_properties(&self.props, &self.setup, self.gate_open);
+                info = self
+                    .fluid
+                    .step(&params, &props)
+                    .map_err(|e| Error::solver(self.time, self.steps, e))?;
+            }
+        }
+        let old = old.map(|(v, p)| {
+            if self.config.extrapolate.is_some() {
+                self.previous = Some(Previous {
+                    vel: v.clone(),
+                    p,
+                    dt,
+                });
+            }
+            v
+        });
         // pore_pressure, grains
         let mut pore = None;
         if let (Some(t), Some(old)) = (self.two.as_mut(), old) {
@@ -305,6 +425,26 @@ impl Model {
             interface_substeps: substeps,
             pore,
         })
+    }
+
+    /// The properties at (1 − θ) (v0, p0) + θ (the fluid's velocity and pressure) (θ > 1:
+    /// extrapolated from (v0, p0) through the fluid's).
+    fn blended_properties(&mut self, v0: &fluid::Velocity, p0: &[f64], theta: f64) {
+        let (setup, config, c) = (&self.setup, &self.config, &self.c);
+        let (two, props) = (self.two.as_mut(), &mut self.props);
+        if theta == 1.0 {
+            let (vel, p) = (&self.fluid.vel, &self.fluid.p);
+            return Model::evaluate_properties(setup, config, c, vel, p, two, props);
+        }
+        let blend = |a: &[f64], b: &[f64]| -> Vec<f64> {
+            a.iter().zip(b).map(|(a, b)| a + theta * (b - a)).collect()
+        };
+        let vel = fluid::Velocity {
+            u: blend(&v0.u, &self.fluid.vel.u),
+            w: blend(&v0.w, &self.fluid.vel.w),
+        };
+        let p = blend(p0, &self.fluid.p);
+        Model::evaluate_properties(setup, config, c, &vel, &p, two, props);
     }
 
     /// The error of a step whose grain velocity would need `substeps` interface sub-steps

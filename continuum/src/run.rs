@@ -9,7 +9,7 @@
 //! [`Simulation::write_frame`] (the frame, then the checkpoint), and the summary. A resumed
 //! run writes the frames of the uninterrupted one, bit for bit (continuum/tests/resume.rs).
 use crate::error::Result;
-use crate::model::{Config, Model, Setup, StepReport};
+use crate::model::{Config, Model, Picard, Ramp, Setup, StepReport};
 use crate::output::Remap;
 use crate::properties::{Mixture, WallLaw};
 use crate::two_fluid;
@@ -89,6 +89,8 @@ pub fn config(case: &Case, grid: &Grid2) -> Result<Config> {
                 .unwrap_or(1e-3 * (grainlab::GRAVITY * case.mean_diameter()).sqrt()),
         },
     };
+    // 0.1 dx / sqrt(g H0): the default max_dt and ramp start
+    let reference_dt = 0.1 * grid.dx.min(grid.dz) / (grainlab::GRAVITY * case.column.height).sqrt();
     Ok(Config {
         rheology: rheology::build(case)?,
         mixture: Mixture {
@@ -105,9 +107,16 @@ pub fn config(case: &Case, grid: &Grid2) -> Result<Config> {
         walls,
         sharpness: spec.sharpness(),
         cfl: spec.cfl(),
-        max_dt: spec.max_dt.unwrap_or(
-            0.1 * grid.dx.min(grid.dz) / (grainlab::GRAVITY * case.column.height).sqrt(),
-        ),
+        max_dt: spec.max_dt.unwrap_or(reference_dt),
+        picard: {
+            let (iterations, level) = spec.time_scheme.picard();
+            Picard { iterations, level }
+        },
+        extrapolate: spec.time_scheme.extrapolation(),
+        ramp: spec.dt_ramp.as_ref().map(|r| Ramp {
+            start: r.start.unwrap_or(reference_dt),
+            growth: r.growth,
+        }),
         solver: SolverParams {
             tolerance: spec.solver.tolerance,
             max_refinements: spec.solver.max_refinements,
@@ -358,6 +367,12 @@ fn save_model(m: &Model, ck: &mut Checkpoint) {
             ck.put_f64s(name, v.clone());
         }
     }
+    if let Some(prev) = &m.previous {
+        ck.put_f64s("previous_u", prev.vel.u.clone());
+        ck.put_f64s("previous_w", prev.vel.w.clone());
+        ck.put_f64s("previous_p", prev.p.clone());
+        ck.put_f64("previous_dt", prev.dt);
+    }
     ck.put_f64("model_time", m.time);
     ck.put_u64("model_steps", m.steps);
 }
@@ -399,6 +414,17 @@ fn restore_model(m: &mut Model, ck: &Checkpoint) -> Result<()> {
     }
     m.time = ck.f64("model_time")?;
     m.steps = ck.u64("model_steps")?;
+    if m.config.extrapolate.is_some() && m.steps > 0 {
+        let (nu, nw, np) = (m.fluid.vel.u.len(), m.fluid.vel.w.len(), m.fluid.p.len());
+        m.previous = Some(crate::model::Previous {
+            vel: grainlab::fluid::Velocity {
+                u: ck.f64s_of_len("previous_u", nu)?.to_vec(),
+                w: ck.f64s_of_len("previous_w", nw)?.to_vec(),
+            },
+            p: ck.f64s_of_len("previous_p", np)?.to_vec(),
+            dt: ck.f64("previous_dt")?,
+        });
+    }
     Ok(())
 }
 

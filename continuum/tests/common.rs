@@ -35,6 +35,9 @@ pub fn glass_config(d: f64, max_viscosity: f64, max_dt: f64) -> Config {
         sharpness: 3.5,
         cfl: 0.4,
         max_dt,
+        picard: Default::default(),
+        extrapolate: None,
+        ramp: None,
         solver: SolverParams::default(),
         method: SolverMethod::default(),
     }

@@ -37,3 +37,12 @@ fn a_killed_two_fluid_run_resumes_bit_for_bit() {
         "\n[fluid]\nmedium = \"water\"\n\n[continuum]\nresolution = 8\nfriction = { model = \"trulsson2012\" }\ndilatancy = { model = \"pailha_pouliquen2009\", k = 4.0 }\n",
     );
 }
+
+/// The `extrapolated` time scheme (the checkpoint also holds uⁿ⁻¹, pⁿ⁻¹ and Δtₙ₋₁) with a Δt
+/// ramp (a function of the step count) and no max_dt cap.
+#[test]
+fn a_killed_run_with_the_extrapolated_scheme_and_a_ramp_resumes_bit_for_bit() {
+    kill_and_resume_tiny(
+        "\n[continuum]\nresolution = 8\nmax_dt = 1.0\ntime_scheme = { model = \"extrapolated\" }\ndt_ramp = { start = 1e-5, growth = 1.2 }\n",
+    );
+}

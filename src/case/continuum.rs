@@ -7,6 +7,15 @@
 //! resolution = 16                 # cells per column length L0 (or grid_spacing = 2.5e-3, m)
 //! cfl = 0.4                       # advective Courant number (Σ |u| Δt / h)
 //! max_dt = 2e-4                   # s; default 0.1 dx / sqrt(g H0)
+//! # time scheme: "euler" (properties from uⁿ: the results before issue 14, bit for bit) |
+//! # "picard" (after the step, the properties (μ(I) viscosity, wall slip, density) are
+//! # re-evaluated at u = (1 − level) uⁿ + level uⁿ⁺¹ and the fluid step is re-solved,
+//! # `iterations` times; level 1 is the viscosity at the new time level, 0.5 the midpoint)
+//! # | "extrapolated" (the properties once, at u = uⁿ + level (Δtₙ/Δtₙ₋₁)(uⁿ − uⁿ⁻¹))
+//! time_scheme = { model = "picard", iterations = 1, level = 1.0 }
+//! # Δt ramp: the n-th step at most start · growthⁿ (s), so the first steps from rest are
+//! # short whatever the Courant and max_dt limits; start default 0.1 dx / sqrt(g H0)
+//! dt_ramp = { start = 2e-4, growth = 1.1 }
 //! mixing = "arithmetic"           # viscosity of mixed cells: "arithmetic" | "harmonic"
 //! min_viscosity = 0.42            # Pa s, floor of the grains' viscosity; default ρ_g sqrt(g d³)
 //! sharpness = 3.5                 # THINC steepness of the grain–fluid interface
@@ -50,6 +59,11 @@ pub struct Continuum {
     pub cfl: Option<f64>,
     /// Largest time step (s); default 0.1 dx / sqrt(g H0).
     pub max_dt: Option<f64>,
+    /// How the properties of a step are evaluated (`euler`, `picard`).
+    #[serde(default)]
+    pub time_scheme: TimeScheme,
+    /// A geometric ramp of the time step from the start of the run (none by default).
+    pub dt_ramp: Option<RampSpec>,
     /// Viscosity rule of cells holding both grains and fluid.
     #[serde(default)]
     pub mixing: Mixing,
@@ -110,6 +124,120 @@ impl PhasesSpec {
             PhasesSpec::OnePhase {} => "one_phase",
             PhasesSpec::TwoFluid { .. } => "two_fluid",
         }
+    }
+}
+
+/// The continuum's time scheme (`[continuum] time_scheme = { model = "..." }`).
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TimeScheme {
+    /// Properties (ρ, η, wall slip) from cⁿ, uⁿ, pⁿ, one fluid step: the viscosity lags the
+    /// velocity by a step.
+    Euler {},
+    /// The Euler step, then `iterations` times: the properties re-evaluated at
+    /// u = (1 − level) uⁿ + level u⁽ᵏ⁾ (and p likewise; c stays cⁿ) and the fluid step redone
+    /// from uⁿ, pⁿ with them (a Picard iteration of the viscosity towards the time level
+    /// `level`: 1 the new one, 0.5 the midpoint).
+    Picard {
+        /// Re-solves per step (default 1, at most 10).
+        iterations: Option<usize>,
+        /// Time level of the re-evaluated properties, in (0, 1] (default 1).
+        level: Option<f64>,
+    },
+    /// One fluid step with the properties evaluated at the velocity and pressure
+    /// extrapolated from the last two steps to the time level tⁿ + level Δt:
+    /// u = uⁿ + level r (uⁿ − uⁿ⁻¹), r = min(Δtₙ/Δtₙ₋₁, 2) (the Euler step's properties at the
+    /// first step).
+    Extrapolated {
+        /// Time level, in (0, 1] (default 1).
+        level: Option<f64>,
+    },
+}
+
+impl Default for TimeScheme {
+    fn default() -> Self {
+        TimeScheme::Euler {}
+    }
+}
+
+impl TimeScheme {
+    /// Default re-solves of `picard`.
+    pub const DEFAULT_ITERATIONS: usize = 1;
+    /// Default time level of `picard`.
+    pub const DEFAULT_LEVEL: f64 = 1.0;
+
+    /// The time level of `extrapolated`; `None` for the others.
+    pub fn extrapolation(&self) -> Option<f64> {
+        match *self {
+            TimeScheme::Extrapolated { level } => Some(level.unwrap_or(Self::DEFAULT_LEVEL)),
+            _ => None,
+        }
+    }
+
+    /// (re-solves per step, time level); (0, 0) for `euler` and `extrapolated`.
+    pub fn picard(&self) -> (usize, f64) {
+        match *self {
+            TimeScheme::Euler {} | TimeScheme::Extrapolated { .. } => (0, 0.0),
+            TimeScheme::Picard { iterations, level } => (
+                iterations.unwrap_or(Self::DEFAULT_ITERATIONS),
+                level.unwrap_or(Self::DEFAULT_LEVEL),
+            ),
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        let level = |l: Option<f64>| match l {
+            Some(l) if !(l > 0.0 && l <= 1.0) => Err(Error::value(
+                "continuum.time_scheme.level",
+                format!("= {l} must lie in (0, 1]"),
+            )),
+            _ => Ok(()),
+        };
+        if let TimeScheme::Extrapolated { level: l } = *self {
+            level(l)?;
+        }
+        if let TimeScheme::Picard {
+            iterations,
+            level: l,
+        } = *self
+        {
+            if let Some(n) = iterations {
+                if !(1..=10).contains(&n) {
+                    return Err(Error::value(
+                        "continuum.time_scheme.iterations",
+                        format!("= {n} must lie in 1..=10"),
+                    ));
+                }
+            }
+            level(l)?;
+        }
+        Ok(())
+    }
+}
+
+/// A geometric ramp of the time step (`[continuum] dt_ramp = { start, growth }`): step n
+/// (from 0) is at most start · growthⁿ.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RampSpec {
+    /// The first step's largest Δt (s); default 0.1 dx / sqrt(g H0).
+    pub start: Option<f64>,
+    /// Growth factor per step, > 1 (at most 2).
+    pub growth: f64,
+}
+
+impl RampSpec {
+    fn validate(&self) -> Result<()> {
+        if let Some(s) = self.start {
+            positive("continuum.dt_ramp.start", s)?;
+        }
+        if !(self.growth > 1.0 && self.growth <= 2.0) {
+            return Err(Error::value(
+                "continuum.dt_ramp.growth",
+                format!("= {} must lie in (1, 2]", self.growth),
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -269,6 +397,10 @@ impl Continuum {
         }
         if let Some(dt) = self.max_dt {
             positive("continuum.max_dt", dt)?;
+        }
+        self.time_scheme.validate()?;
+        if let Some(r) = &self.dt_ramp {
+            r.validate()?;
         }
         if let Some(v) = self.min_viscosity {
             positive("continuum.min_viscosity", v)?;
@@ -567,6 +699,64 @@ output_interval = 0.01
         ] {
             let e = case.unwrap_err().to_string();
             assert!(e.contains(key), "{key}: {e}");
+        }
+    }
+
+    /// The time scheme and the Δt ramp: `euler` and no ramp by default, `picard`'s defaults,
+    /// and every bad value refused naming its key.
+    #[test]
+    fn time_scheme_and_ramp_parse_and_bad_values_name_their_key() {
+        let c = Case::from_toml(BASE).unwrap();
+        use super::TimeScheme;
+        assert_eq!(c.continuum.time_scheme, TimeScheme::Euler {});
+        assert_eq!(c.continuum.time_scheme.picard(), (0, 0.0));
+        assert_eq!(c.continuum.dt_ramp, None);
+        let c = with("time_scheme = { model = \"picard\" }").unwrap();
+        assert_eq!(c.continuum.time_scheme.picard(), (1, 1.0));
+        let c = with("time_scheme = { model = \"picard\", iterations = 2, level = 0.5 }\ndt_ramp = { growth = 1.1 }").unwrap();
+        assert_eq!(c.continuum.time_scheme.picard(), (2, 0.5));
+        assert_eq!(c.continuum.dt_ramp.unwrap().start, None);
+        let c = with("time_scheme = { model = \"extrapolated\" }").unwrap();
+        assert_eq!(c.continuum.time_scheme.extrapolation(), Some(1.0));
+        for (table, key) in [
+            (
+                "time_scheme = { model = \"picard\", iterations = 0 }",
+                "continuum.time_scheme.iterations",
+            ),
+            (
+                "time_scheme = { model = \"picard\", iterations = 11 }",
+                "continuum.time_scheme.iterations",
+            ),
+            (
+                "time_scheme = { model = \"picard\", level = 0.0 }",
+                "continuum.time_scheme.level",
+            ),
+            (
+                "time_scheme = { model = \"picard\", level = 1.5 }",
+                "continuum.time_scheme.level",
+            ),
+            (
+                "time_scheme = { model = \"picard\", level = nan }",
+                "continuum.time_scheme.level",
+            ),
+            (
+                "time_scheme = { model = \"extrapolated\", level = 2.0 }",
+                "continuum.time_scheme.level",
+            ),
+            ("time_scheme = { model = \"heun\" }", "heun"),
+            ("time_scheme = { model = \"euler\", level = 1.0 }", "level"),
+            ("dt_ramp = { growth = 1.0 }", "continuum.dt_ramp.growth"),
+            ("dt_ramp = { growth = 3.0 }", "continuum.dt_ramp.growth"),
+            ("dt_ramp = { growth = nan }", "continuum.dt_ramp.growth"),
+            (
+                "dt_ramp = { start = -1e-4, growth = 1.1 }",
+                "continuum.dt_ramp.start",
+            ),
+            ("dt_ramp = { start = 1e-4 }", "growth"),
+            ("dt_ramp = { growth = 1.1, rate = 2.0 }", "rate"),
+        ] {
+            let e = with(table).unwrap_err().to_string();
+            assert!(e.contains(key), "{table}: {e}");
         }
     }
 
