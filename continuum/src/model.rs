@@ -336,8 +336,9 @@ impl Model {
         };
         let props = fluid_properties(&self.props, &self.setup, self.gate_open);
         let picard = self.config.picard;
-        let old = (self.two.is_some() || picard.iterations > 0 || self.config.extrapolate.is_some())
-            .then(|| (self.fluid.vel.clone(), self.fluid.p.clone()));
+        let old =
+            (self.two.is_some() || picard.iterations > 0 || self.config.extrapolate.is_some())
+                .then(|| (self.fluid.vel.clone(), self.fluid.p.clone()));
         let mut info = self
             .fluid
             .step(&params, &props)

@@ -207,3 +207,59 @@ fn coarse_collapse_loses_no_grains_through_the_open_top() {
     eprintln!("relative change of the grain mass at 8 cells per L0: {change:e}");
     assert!(change.abs() < 1e-9, "{change}");
 }
+
+/// The small collapse at 8 cells per L0 up to `end` (s) with `table` appended to its case
+/// file (a `[continuum]` table): the front (m, on the computational grid) and φ per cell.
+fn coarse_collapse(table: &str, end: f64) -> (f64, Vec<f64>) {
+    let text = std::fs::read_to_string(common::case_path("collapse_dry_small.toml")).unwrap();
+    let text = text.replace("end_time = 1.0", &format!("end_time = {end}"));
+    let case =
+        grainlab::case::Case::from_toml(&format!("{text}\n[continuum]\nresolution = 8\n{table}\n"))
+            .unwrap();
+    let grid = grainlab_continuum::run::grid(&case).unwrap();
+    let setup = grainlab_continuum::run::collapse_setup(&case, &grid).unwrap();
+    let config = grainlab_continuum::run::config(&case, &grid).unwrap();
+    let mut m = grainlab_continuum::model::Model::new(setup, config).unwrap();
+    m.open_gate();
+    while m.time < end {
+        m.step(end - m.time).unwrap();
+    }
+    let phi = m.solid_fraction();
+    let front =
+        grainlab::metrics::front_position(&grid, &phi, case.column.packing, case.mean_diameter());
+    (front, phi)
+}
+
+/// The Δt ladder of the time schemes (docs/benchmarks.md, "Fewer steps: the continuum's time
+/// scheme"): the small collapse at 8 cells per L0 to t = 0.3 s (mid-collapse) at Courant
+/// numbers 0.5, 0.25 and 0.125 (no max_dt cap, Δt ramped from 2e-5 s), and the observed
+/// order p = log2(e₁/e₂) of the differences e₁ = ‖φ(0.5) − φ(0.25)‖₁/‖φ‖₁,
+/// e₂ = ‖φ(0.25) − φ(0.125)‖₁/‖φ‖₁ (e ∝ Δt^p for a scheme of order p). Both schemes are
+/// first order (measured 0.96 and 0.95); the Picard re-solve (the viscosity of the new time
+/// level) has 2.5 times the lagged viscosity's error at the same step (measured e₁ 4.7e-3
+/// against 1.17e-2).
+#[test]
+fn euler_and_picard_converge_at_first_order_and_picard_errs_less() {
+    let end = 0.3;
+    let ramp = "max_dt = 1.0\ndt_ramp = { start = 2e-5, growth = 1.1 }";
+    let ladder = |scheme: &str| {
+        let runs: Vec<Vec<f64>> = [0.5, 0.25, 0.125]
+            .iter()
+            .map(|cfl| {
+                let table =
+                    format!("{ramp}\ncfl = {cfl}\ntime_scheme = {{ model = \"{scheme}\" }}");
+                coarse_collapse(&table, end).1
+            })
+            .collect();
+        let l1 = |a: &[f64], b: &[f64]| {
+            a.iter().zip(b).map(|(a, b)| (a - b).abs()).sum::<f64>() / b.iter().sum::<f64>()
+        };
+        let (e1, e2) = (l1(&runs[0], &runs[1]), l1(&runs[1], &runs[2]));
+        let order = (e1 / e2).log2();
+        eprintln!("{scheme}: φ differences {e1:.3e}, {e2:.3e}: observed order {order:.2}");
+        assert!((0.7..1.4).contains(&order), "{scheme}: order {order}");
+        e1
+    };
+    let (euler, picard) = (ladder("euler"), ladder("picard"));
+    assert!(picard < 0.5 * euler, "picard {picard:e}, euler {euler:e}");
+}
