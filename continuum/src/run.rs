@@ -89,7 +89,7 @@ pub fn config(case: &Case, grid: &Grid2) -> Result<Config> {
                 .unwrap_or(1e-3 * (grainlab::GRAVITY * case.mean_diameter()).sqrt()),
         },
     };
-    // 0.1 dx / sqrt(g H0): the default max_dt and ramp start
+    // 0.1 dx / sqrt(g H0): the default max_dt, and a tenth of it the ramp's default start
     let reference_dt = 0.1 * grid.dx.min(grid.dz) / (grainlab::GRAVITY * case.column.height).sqrt();
     Ok(Config {
         rheology: rheology::build(case)?,
@@ -114,7 +114,7 @@ pub fn config(case: &Case, grid: &Grid2) -> Result<Config> {
         },
         extrapolate: spec.time_scheme.extrapolation(),
         ramp: spec.dt_ramp.as_ref().map(|r| Ramp {
-            start: r.start.unwrap_or(reference_dt),
+            start: r.start.unwrap_or(0.1 * reference_dt),
             growth: r.growth,
         }),
         solver: SolverParams {

@@ -14,8 +14,8 @@
 //! # | "extrapolated" (the properties once, at u = uⁿ + level (Δtₙ/Δtₙ₋₁)(uⁿ − uⁿ⁻¹))
 //! time_scheme = { model = "picard", iterations = 1, level = 1.0 }
 //! # Δt ramp: the n-th step at most start · growthⁿ (s), so the first steps from rest are
-//! # short whatever the Courant and max_dt limits; start default 0.1 dx / sqrt(g H0)
-//! dt_ramp = { start = 2e-4, growth = 1.1 }
+//! # short whatever the Courant and max_dt limits; start default 0.01 dx / sqrt(g H0)
+//! dt_ramp = { start = 2e-5, growth = 1.1 }
 //! mixing = "arithmetic"           # viscosity of mixed cells: "arithmetic" | "harmonic"
 //! min_viscosity = 0.42            # Pa s, floor of the grains' viscosity; default ρ_g sqrt(g d³)
 //! sharpness = 3.5                 # THINC steepness of the grain–fluid interface
@@ -220,7 +220,7 @@ impl TimeScheme {
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RampSpec {
-    /// The first step's largest Δt (s); default 0.1 dx / sqrt(g H0).
+    /// The first step's largest Δt (s); default 0.01 dx / sqrt(g H0).
     pub start: Option<f64>,
     /// Growth factor per step, > 1 (at most 2).
     pub growth: f64,
