@@ -212,6 +212,8 @@ fn coarse_collapse_loses_no_grains_through_the_open_top() {
 /// file (a `[continuum]` table): the front (m, on the computational grid) and φ per cell.
 fn coarse_collapse(table: &str, end: f64) -> (f64, Vec<f64>) {
     let text = std::fs::read_to_string(common::case_path("collapse_dry_small.toml")).unwrap();
+    // The case's own `[continuum]` table (its last) gives way to `table`.
+    let text = text.split("\n[continuum]").next().unwrap();
     let text = text.replace("end_time = 1.0", &format!("end_time = {end}"));
     let case =
         grainlab::case::Case::from_toml(&format!("{text}\n[continuum]\nresolution = 8\n{table}\n"))

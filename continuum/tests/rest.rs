@@ -9,7 +9,10 @@ use grainlab_continuum::run;
 
 #[test]
 fn column_behind_the_closed_gate_stays_at_rest() {
-    let (case, _) = Case::from_file(common::case_path("collapse_dry_small.toml")).unwrap();
+    // The first-order step at max_dt (the case's own `[continuum]` table, its last, takes
+    // the Courant step, which at rest is the whole 0.2 s in a few steps of its ramp).
+    let text = std::fs::read_to_string(common::case_path("collapse_dry_small.toml")).unwrap();
+    let case = Case::from_toml(text.split("\n[continuum]").next().unwrap()).unwrap();
     let grid = run::grid(&case).unwrap();
     let setup = run::collapse_setup(&case, &grid).unwrap();
     let mut m = Model::new(setup, run::config(&case, &grid).unwrap()).unwrap();

@@ -255,6 +255,8 @@ fn immersed_collapse_conserves_each_phase() {
 #[test]
 fn dry_limit_matches_the_one_phase_runout() {
     let text = std::fs::read_to_string(common::case_path("collapse_dry_small.toml")).unwrap();
+    // The case's own `[continuum]` table (its last: its time step) gives way to the one here.
+    let text = text.split("\n[continuum]").next().unwrap();
     let runout = |phases: &str| {
         let t =
             format!("{text}\n[continuum]\nresolution = 8\nphases = {{ model = \"{phases}\" }}\n");
