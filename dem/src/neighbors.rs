@@ -101,6 +101,24 @@ impl NeighborList {
         wrap(d, width, self.period_x);
     }
 
+    /// Whether grain `i`, now at `x`, moved more than skin/2 since the last build (or its
+    /// position is NaN); the per-grain test of [`NeighborList::needs_rebuild`], for a list
+    /// [`built_for`](Self::built_for) the grains.
+    #[inline]
+    pub fn moved_beyond_half_skin(&self, i: usize, x: &V3, width: f64) -> bool {
+        let Some(b) = self.x_build.get(i) else {
+            return true;
+        };
+        let mut d = x - b;
+        self.wrap(&mut d, width);
+        d.norm_squared().is_nan() || d.norm_squared() > 0.25 * self.skin * self.skin
+    }
+
+    /// Whether the list was built for `n` grains.
+    pub fn built_for(&self, n: usize) -> bool {
+        self.x_build.len() == n
+    }
+
     /// Whether some grain moved more than skin/2 since the last build (or never built).
     pub fn needs_rebuild(&self, x: &[V3], width: f64) -> bool {
         if self.x_build.len() != x.len() {

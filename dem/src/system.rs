@@ -165,15 +165,15 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
     pub fn advance(&mut self, n: u64) -> Result<StepInfo> {
         let builds0 = self.nl.builds;
         if !self.forces_valid {
+            self.pack();
             self.neighbors(true);
-            self.compute_forces();
+            self.compute_forces(false)?;
             self.forces_valid = true;
         }
         for _ in 0..n {
-            self.initial_integrate();
-            self.neighbors(false);
-            self.compute_forces();
-            self.final_integrate()?;
+            let moved = self.initial_integrate();
+            self.neighbors(moved);
+            self.compute_forces(true)?;
             self.step += 1;
             // t = step · dt exactly (no accumulated round-off), as LIGGGHTS' frames.
             self.time = self.step as f64 * self.dt;
@@ -184,159 +184,149 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
         })
     }
 
-    /// Stage 1: half kick and drift; y wrapped into [0, W).
-    fn initial_integrate(&mut self) {
+    /// Stage 1: half kick and drift, y wrapped into [0, W); packs each grain for the pair
+    /// kernel and returns whether one moved more than skin/2 since the last build of the
+    /// list (or is NaN), the test of stage 2.
+    fn initial_integrate(&mut self) -> bool {
         let dt = self.dt;
         let w = self.scene.width;
+        let nl = &self.nl;
         let p = &mut self.p;
-        (&mut p.x, &mut p.v, &mut p.w)
+        self.packed.resize(p.len(), Packed::default());
+        let moved = (&mut p.x, &mut p.v, &mut p.w, &mut self.packed)
             .into_par_iter()
             .zip((&p.f, &p.t, &p.m, &p.r).into_par_iter())
-            .for_each(|((x, v, om), (f, t, m, r))| {
+            .enumerate()
+            .with_min_len(512)
+            .map(|(i, ((x, v, om, g), (f, t, m, r)))| {
                 *v += f * (0.5 * dt / m);
                 *om += t * (0.5 * dt / (INERTIA * m * r * r));
                 *x += *v * dt;
                 x.y = wrap_y(x.y, w);
-            });
+                *g = Packed::of(x, v, om, *r, *m);
+                nl.moved_beyond_half_skin(i, x, w)
+            })
+            .reduce(|| false, |a, b| a || b);
+        moved || !nl.built_for(p.len())
     }
 
-    /// Stage 2: rebuild the Verlet list if needed (or if `force`).
-    fn neighbors(&mut self, force: bool) {
-        if force || self.nl.needs_rebuild(&self.p.x, self.scene.width) {
+    /// The packed records of [`initial_integrate`](Self::initial_integrate), for a force
+    /// computation without a step.
+    fn pack(&mut self) {
+        let p = &self.p;
+        self.packed.resize(p.len(), Packed::default());
+        self.packed
+            .par_iter_mut()
+            .zip((&p.x, &p.v, &p.w, &p.r, &p.m).into_par_iter())
+            .with_min_len(1024)
+            .for_each(|(g, (x, v, w, r, m))| *g = Packed::of(x, v, w, *r, *m));
+    }
+
+    /// Stage 2: rebuild the Verlet list if needed (`rebuild`).
+    fn neighbors(&mut self, rebuild: bool) {
+        if rebuild {
             self.nl.build(&self.p.x, &self.p.r, self.scene.width);
         }
     }
 
-    /// Stages 3 and 4: pair forces, then per-grain gather with walls and gravity.
-    fn compute_forces(&mut self) {
-        let dt = self.dt;
-        let width = self.scene.width;
-        let law = &self.law;
-        let p = &self.p;
+    /// Stages 3 to 5: pair forces and the per-grain gather with walls and gravity, then (if
+    /// `kick`) the second half kick and its guards, in one sweep over the grains in index
+    /// order ([`Block`]). The guards: a NaN or infinite position or velocity
+    /// ([`Error::NonFinite`]), a grain through an active wall ([`Error::Escaped`]); the
+    /// lowest such grain is named.
+    fn compute_forces(&mut self, kick: bool) -> Result<()> {
+        let nw = self.scene.walls.len().max(1);
         let nl = &mut self.nl;
-        // The pair kernel reads grains in the list's order, not the grains': one packed
-        // record per grain is two cache lines instead of five arrays.
-        let packed = &mut self.packed;
-        packed.resize(p.len(), Packed::default());
-        packed
-            .par_iter_mut()
-            .zip((&p.x, &p.v, &p.w, &p.r, &p.m).into_par_iter())
-            .with_min_len(1024)
-            .for_each(|(g, (x, v, w, r, m))| {
-                *g = Packed {
-                    x: *x,
-                    r: *r,
-                    v: *v,
-                    m: *m,
-                    w: *w,
-                }
-            });
-        let g = &self.packed;
-        if N::COHESIVE {
-            nl.pairs
-                .par_iter()
-                .zip(nl.hist.par_iter_mut())
-                .zip(nl.bridge.par_iter_mut())
-                .zip(nl.forces.par_iter_mut())
-                .with_min_len(256)
-                .for_each(|(((ij, h), b), out)| {
-                    *out = pair_kernel(law, g, width, dt, ij, h, Some(b));
-                });
-        } else {
-            nl.pairs
-                .par_iter()
-                .zip(nl.hist.par_iter_mut())
-                .zip(nl.forces.par_iter_mut())
-                .with_min_len(256)
-                .for_each(|((ij, h), out)| *out = pair_kernel(law, g, width, dt, ij, h, None));
-        }
-        let nl = &*nl;
-        let walls = &self.scene.walls;
-        let nw = walls.len();
-        let g = self.scene.gravity;
         let p = &mut self.p;
-        let (x, v, w, r, m) = (&p.x, &p.v, &p.w, &p.r, &p.m);
-        (&mut p.f, &mut p.t)
-            .into_par_iter()
-            .zip(self.wall_hist.par_chunks_mut(nw.max(1)))
-            .zip(self.wall_bridge.par_chunks_mut(nw.max(1)))
-            .enumerate()
-            .with_min_len(128)
-            .for_each(|(i, (((f, t), wh), wb))| {
-                let mut fi = g * m[i];
-                let mut ti = V3::zeros();
-                nl.add_pair_forces(i, &mut fi, &mut ti);
-                let body = Body {
-                    v: v[i],
-                    w: w[i],
-                    r: r[i],
-                    m: m[i],
-                };
-                for ((wall, h), b) in walls.iter().zip(wh.iter_mut()).zip(wb.iter_mut()) {
-                    let dist = wall.distance(&x[i]);
-                    if wall.active && dist < r[i] && dist > 0.0 {
-                        *b = N::COHESIVE;
-                        let (fw, tw) = law.wall(&wall.normal, dist, &body, h, dt);
-                        fi += fw;
-                        ti += tw;
-                    } else {
-                        *h = History::default();
-                        // Apart but bridged: the springs relax, the bridge pulls.
-                        if N::COHESIVE && *b && wall.active && dist > 0.0 {
-                            fi += law.wall_bridge(&wall.normal, dist, r[i], b);
-                        }
+        let bounds = block_bounds(&nl.pairs, p.len(), rayon::current_num_threads());
+        let ctx = SweepContext {
+            law: &self.law,
+            g: &self.packed,
+            width: self.scene.width,
+            dt: self.dt,
+            walls: &self.scene.walls,
+            gravity: self.scene.gravity,
+        };
+        // Phase 1: the pairs that join two blocks, each computed once by the block of its i.
+        if bounds.len() > 2 {
+            let mut chunks = Vec::with_capacity(bounds.len() - 1);
+            let (mut hist, mut bridge) = (&mut nl.hist[..], &mut nl.bridge[..]);
+            let mut forces = &mut nl.forces[..];
+            for w in bounds.windows(2) {
+                let len = w[1].1 - w[0].1;
+                let (h, rest) = hist.split_at_mut(len);
+                let (b, rest_b) = bridge.split_at_mut(len);
+                let (f, rest_f) = forces.split_at_mut(len);
+                (hist, bridge, forces) = (rest, rest_b, rest_f);
+                chunks.push((w[0].1, w[1], h, b, f));
+            }
+            let pairs = &nl.pairs;
+            chunks.into_par_iter().for_each(|(k0, (g1, k1), h, b, f)| {
+                for (k, ij) in pairs[k0..k1].iter().enumerate() {
+                    if ij[1] as usize >= g1 {
+                        f[k] = ctx.pair(ij, &mut h[k], &mut b[k]).unwrap_or_default();
                     }
                 }
-                *f = fi;
-                *t = ti;
             });
-    }
-
-    /// Stage 5: second half kick, then the guards: a NaN or infinite position or velocity
-    /// ([`Error::NonFinite`]), a grain through an active wall ([`Error::Escaped`]).
-    fn final_integrate(&mut self) -> Result<()> {
-        let dt = self.dt;
-        let walls = &self.scene.walls;
-        let p = &mut self.p;
-        let bad = (&mut p.v, &mut p.w)
+        }
+        // Phase 2: each block's sweep.
+        let mut blocks = Vec::with_capacity(bounds.len() - 1);
+        let (mut f, mut t) = (&mut p.f[..], &mut p.t[..]);
+        let (mut v, mut om) = (&mut p.v[..], &mut p.w[..]);
+        let (mut wh, mut wb) = (&mut self.wall_hist[..], &mut self.wall_bridge[..]);
+        let (mut hist, mut bridge) = (&mut nl.hist[..], &mut nl.bridge[..]);
+        for w in bounds.windows(2) {
+            let (n, len) = (w[1].0 - w[0].0, w[1].1 - w[0].1);
+            let (bf, rf) = f.split_at_mut(n);
+            let (bt, rt) = t.split_at_mut(n);
+            let (bv, rv) = v.split_at_mut(n);
+            let (bom, rom) = om.split_at_mut(n);
+            let (bwh, rwh) = wh.split_at_mut(n * nw);
+            let (bwb, rwb) = wb.split_at_mut(n * nw);
+            let (bh, rh) = hist.split_at_mut(len);
+            let (bb, rb) = bridge.split_at_mut(len);
+            (f, t, v, om, wh, wb, hist, bridge) = (rf, rt, rv, rom, rwh, rwb, rh, rb);
+            blocks.push(Block {
+                g0: w[0].0,
+                k0: w[0].1,
+                f: bf,
+                t: bt,
+                v: bv,
+                w: bom,
+                wall_hist: bwh,
+                wall_bridge: bwb,
+                hist: bh,
+                bridge: bb,
+            });
+        }
+        let list = ListView {
+            pairs: &nl.pairs,
+            forces: &nl.forces,
+            offsets: &nl.offsets,
+            incident: &nl.incident,
+        };
+        let bad = blocks
             .into_par_iter()
-            .zip((&p.f, &p.t, &p.m, &p.r, &p.x).into_par_iter())
-            .enumerate()
-            .map(|(i, ((v, om), (f, t, m, r, x)))| {
-                *v += f * (0.5 * dt / m);
-                *om += t * (0.5 * dt / (INERTIA * m * r * r));
-                // c − c is 0 for a finite c, NaN for an infinite or NaN one (deliberate).
-                #[allow(clippy::eq_op)]
-                let zero = (*v - *v) + (*om - *om) + (x - x);
-                let ok = zero.x == 0.0
-                    && zero.y == 0.0
-                    && zero.z == 0.0
-                    && escaped_through(walls, x, *r).is_none();
-                if ok {
-                    usize::MAX
-                } else {
-                    i
-                }
-            })
+            .map(|mut b| b.sweep(&ctx, &list, kick))
             .min()
             .unwrap_or(usize::MAX);
-        if bad != usize::MAX {
-            let location = format!("particle {bad}");
-            let time = self.time + self.dt;
-            if let Some(wall) = escaped_through(walls, &p.x[bad], p.r[bad]) {
-                return Err(Error::Escaped {
-                    location,
-                    wall: format!("{} wall", wall.name),
-                    time,
-                });
-            }
-            return Err(Error::NonFinite {
-                what: "position or velocity".into(),
+        if bad == usize::MAX {
+            return Ok(());
+        }
+        let location = format!("particle {bad}");
+        let time = self.time + self.dt;
+        if let Some(wall) = escaped_through(&self.scene.walls, &p.x[bad], p.r[bad]) {
+            return Err(Error::Escaped {
                 location,
+                wall: format!("{} wall", wall.name),
                 time,
             });
         }
-        Ok(())
+        Err(Error::NonFinite {
+            what: "position or velocity".into(),
+            location,
+            time,
+        })
     }
 
     /// Elastic energy stored in the normal springs of all contacts (J).
@@ -447,6 +437,17 @@ struct Packed {
 
 impl Packed {
     #[inline(always)]
+    fn of(x: &V3, v: &V3, w: &V3, r: f64, m: f64) -> Packed {
+        Packed {
+            x: *x,
+            r,
+            v: *v,
+            m,
+            w: *w,
+        }
+    }
+
+    #[inline(always)]
     fn body(&self) -> Body {
         Body {
             v: self.v,
@@ -459,8 +460,8 @@ impl Packed {
 
 /// The force of one listed pair (i, j): the contact if the grains overlap, else the attraction
 /// of its liquid bridge if it has one (`bridge`: the pair's flag, cohesive laws only; see
-/// contact::cohesion), else nothing. `inline(always)`: shared by the dry and the cohesive
-/// loops (as one closure, it was called per pair).
+/// contact::cohesion), else none. `inline(always)`: shared by the sweep and the pairs
+/// between blocks.
 #[inline(always)]
 fn pair_kernel<N: NormalModel, T: TangentialModel, R: RollingModel>(
     law: &ContactLaw<N, T, R>,
@@ -470,7 +471,7 @@ fn pair_kernel<N: NormalModel, T: TangentialModel, R: RollingModel>(
     &[i, j]: &[u32; 2],
     h: &mut History,
     bridge: Option<&mut bool>,
-) -> PairForce {
+) -> Option<PairForce> {
     let (gi, gj) = (&g[i as usize], &g[j as usize]);
     let mut d = gi.x - gj.x;
     d.y = wrap_dy(d.y, width);
@@ -480,14 +481,175 @@ fn pair_kernel<N: NormalModel, T: TangentialModel, R: RollingModel>(
         if let Some(b) = bridge {
             *b = true;
         }
-        law.pair(&d, d2.sqrt(), &gi.body(), &gj.body(), h, dt)
+        Some(law.pair(&d, d2.sqrt(), &gi.body(), &gj.body(), h, dt))
     } else if let Some(b) = bridge.filter(|b| **b) {
-        law.pair_bridge(&d, d2.sqrt(), gi.r, gj.r, b)
+        Some(law.pair_bridge(&d, d2.sqrt(), gi.r, gj.r, b))
     } else {
         // A pair that separated keeps its history (LIGGGHTS 3.8): touching
-        // again before the next rebuild of the list, it starts from it.
-        PairForce::default()
+        // again before the next rebuild of the list, it starts from it. It adds nothing
+        // (adding its zero force would leave the sums' bits as they are: they are never −0).
+        None
     }
+}
+
+/// What every block's sweep reads: the law, the packed grains, the scene.
+struct SweepContext<'a, N, T, R> {
+    law: &'a ContactLaw<N, T, R>,
+    g: &'a [Packed],
+    width: f64,
+    dt: f64,
+    walls: &'a [Wall],
+    gravity: V3,
+}
+
+impl<N: NormalModel, T: TangentialModel, R: RollingModel> SweepContext<'_, N, T, R> {
+    /// The force of listed pair `ij` ([`pair_kernel`]; the bridge flag for cohesive laws).
+    #[inline(always)]
+    fn pair(&self, ij: &[u32; 2], h: &mut History, bridge: &mut bool) -> Option<PairForce> {
+        let b = if N::COHESIVE { Some(bridge) } else { None };
+        pair_kernel(self.law, self.g, self.width, self.dt, ij, h, b)
+    }
+}
+
+/// The parts of the neighbour list every block reads (see [`NeighborList`]).
+struct ListView<'a> {
+    pairs: &'a [[u32; 2]],
+    forces: &'a [PairForce],
+    offsets: &'a [u32],
+    incident: &'a [u32],
+}
+
+/// A contiguous range of grains, `g0..g0 + f.len()`, with the pairs whose i is among them
+/// (`k0..k0 + hist.len()` of the list, contiguous because the list is sorted), swept in
+/// index order by one thread.
+///
+/// Grain i's force is the sum, in the list's order, of gravity, its pairs (the pairs (a, i)
+/// with a < i first, then its own (i, j)) and the walls: the order of a per-grain gather
+/// over the list, so the bits do not depend on the blocks. The sweep starts every grain at
+/// gravity and adds the pairs (a, i) of earlier blocks (computed in phase 1), then takes its
+/// grains in order: each own pair (i, j) adds to i and, j in the block, to j (a later grain,
+/// not completed yet); i is then complete but for the walls.
+struct Block<'a> {
+    g0: usize,
+    k0: usize,
+    f: &'a mut [V3],
+    t: &'a mut [V3],
+    v: &'a mut [V3],
+    w: &'a mut [V3],
+    wall_hist: &'a mut [History],
+    wall_bridge: &'a mut [bool],
+    hist: &'a mut [History],
+    bridge: &'a mut [bool],
+}
+
+impl Block<'_> {
+    fn sweep<N: NormalModel, T: TangentialModel, R: RollingModel>(
+        &mut self,
+        c: &SweepContext<'_, N, T, R>,
+        nl: &ListView<'_>,
+        kick: bool,
+    ) -> usize {
+        let mut bad = usize::MAX;
+        let (g0, g1) = (self.g0, self.g0 + self.f.len());
+        for (li, (f, t)) in self.f.iter_mut().zip(self.t.iter_mut()).enumerate() {
+            *f = c.gravity * c.g[g0 + li].m;
+            *t = V3::zeros();
+        }
+        // The pairs (a, i) of earlier blocks: the first of i's incident pairs.
+        if g0 > 0 {
+            for i in g0..g1 {
+                let (f, t) = (&mut self.f[i - g0], &mut self.t[i - g0]);
+                for &e in &nl.incident[nl.offsets[i] as usize..nl.offsets[i + 1] as usize] {
+                    let k = (e >> 1) as usize;
+                    if e & 1 == 0 || nl.pairs[k][0] as usize >= g0 {
+                        break;
+                    }
+                    let pf = &nl.forces[k];
+                    *f -= pf.f;
+                    *t += pf.tj;
+                }
+            }
+        }
+        let pairs = &nl.pairs[self.k0..self.k0 + self.hist.len()];
+        let nw = c.walls.len().max(1);
+        let mut k = 0;
+        for i in g0..g1 {
+            let li = i - g0;
+            while k < pairs.len() && pairs[k][0] as usize == i {
+                let j = pairs[k][1] as usize;
+                if j < g1 {
+                    if let Some(pf) = c.pair(&pairs[k], &mut self.hist[k], &mut self.bridge[k])
+                    {
+                        self.f[li] += pf.f;
+                        self.t[li] += pf.ti;
+                        self.f[j - g0] -= pf.f;
+                        self.t[j - g0] += pf.tj;
+                    }
+                } else {
+                    let pf = &nl.forces[self.k0 + k];
+                    self.f[li] += pf.f;
+                    self.t[li] += pf.ti;
+                }
+                k += 1;
+            }
+            let gi = &c.g[i];
+            let body = gi.body();
+            let (wh, wb) = (
+                &mut self.wall_hist[li * nw..(li + 1) * nw],
+                &mut self.wall_bridge[li * nw..(li + 1) * nw],
+            );
+            let (mut fi, mut ti) = (self.f[li], self.t[li]);
+            for ((wall, h), b) in c.walls.iter().zip(wh.iter_mut()).zip(wb.iter_mut()) {
+                let dist = wall.distance(&gi.x);
+                if wall.active && dist < gi.r && dist > 0.0 {
+                    *b = N::COHESIVE;
+                    let (fw, tw) = c.law.wall(&wall.normal, dist, &body, h, c.dt);
+                    fi += fw;
+                    ti += tw;
+                } else {
+                    *h = History::default();
+                    // Apart but bridged: the springs relax, the bridge pulls.
+                    if N::COHESIVE && *b && wall.active && dist > 0.0 {
+                        fi += c.law.wall_bridge(&wall.normal, dist, gi.r, b);
+                    }
+                }
+            }
+            self.f[li] = fi;
+            self.t[li] = ti;
+            if kick {
+                let (v, om) = (&mut self.v[li], &mut self.w[li]);
+                *v += fi * (0.5 * c.dt / gi.m);
+                *om += ti * (0.5 * c.dt / (INERTIA * gi.m * gi.r * gi.r));
+                // c − c is 0 for a finite c, NaN for an infinite or NaN one (deliberate).
+                #[allow(clippy::eq_op)]
+                let zero = (*v - *v) + (*om - *om) + (gi.x - gi.x);
+                let ok = zero.x == 0.0
+                    && zero.y == 0.0
+                    && zero.z == 0.0
+                    && escaped_through(c.walls, &gi.x, gi.r).is_none();
+                if !ok && bad == usize::MAX {
+                    bad = i;
+                }
+            }
+        }
+        bad
+    }
+}
+
+/// Block boundaries (first grain, first pair) for `threads` threads, balanced by pair
+/// count, ending with (n, pairs.len()); one block for one thread or a small system.
+fn block_bounds(pairs: &[[u32; 2]], n: usize, threads: usize) -> Vec<(usize, usize)> {
+    let blocks = if pairs.len() < 4096 { 1 } else { threads.max(1) };
+    let mut b = vec![(0, 0)];
+    for s in 1..blocks {
+        let g = pairs[s * pairs.len() / blocks][0] as usize;
+        let k = pairs.partition_point(|p| (p[0] as usize) < g);
+        if g > b.last().unwrap().0 {
+            b.push((g, k));
+        }
+    }
+    b.push((n, pairs.len()));
+    b
 }
 
 /// [`min_image`] of a y-difference, bit for bit, without its `round` call (a libm call on
