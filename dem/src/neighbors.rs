@@ -18,10 +18,20 @@ pub fn min_image(dy: f64, width: f64) -> f64 {
     // Well inside the period round(dy/W) = ±0 and dy − W·(±0) = dy + 0 (a −0 becomes +0 as
     // in the full formula): the same bits without libm's round, which has no baseline
     // x86-64 instruction (5 % of a collapse's CPU in needs_rebuild and the build).
+    // Across the period (the cell search of a slab two or three cells wide) round(q) is
+    // ±0 or ±1 for |q| < 1.5: the same value without the call.
     if dy.abs() < 0.49 * width {
         dy + 0.0
     } else {
-        dy - width * (dy / width).round()
+        let q = dy / width;
+        let rounded = if q.abs() < 0.5 {
+            q * 0.0
+        } else if q.abs() < 1.5 {
+            1.0f64.copysign(q)
+        } else {
+            q.round()
+        };
+        dy - width * rounded
     }
 }
 
@@ -220,40 +230,44 @@ impl NeighborList {
                 .collect(),
         };
         let skin = self.skin;
-        let lists: Vec<Vec<u32>> = (0..n)
+        // The search, by chunks of grains (one output vector each, not one per grain),
+        // concatenated in order.
+        const CHUNK: usize = 256;
+        let parts: Vec<Vec<[u32; 2]>> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
-            .map(|a| {
-                let mut out = Vec::new();
-                let Some((i, j, k)) = cell_of(&x[a]) else {
-                    return out;
-                };
-                let xa = x[a];
-                for kk in k.saturating_sub(1)..=(k + 1).min(nz - 1) {
-                    for &jj in &yoff[j] {
-                        for &ii in &xoff[i] {
-                            let c = lin(ii, jj, kk);
-                            for &b in &members[head[c] as usize..head[c + 1] as usize] {
-                                if (b as usize) <= a {
-                                    continue;
-                                }
-                                let mut d = xa - x[b as usize];
-                                wrap(&mut d, width, period_x);
-                                let rc = r[a] + r[b as usize] + skin;
-                                if d.norm_squared() < rc * rc {
-                                    out.push(b);
+            .map(|c| {
+                let (mut out, mut near) = (Vec::new(), Vec::new());
+                for a in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    let Some((i, j, k)) = cell_of(&x[a]) else {
+                        continue;
+                    };
+                    let xa = x[a];
+                    near.clear();
+                    for kk in k.saturating_sub(1)..=(k + 1).min(nz - 1) {
+                        for &jj in &yoff[j] {
+                            for &ii in &xoff[i] {
+                                let c = lin(ii, jj, kk);
+                                for &b in &members[head[c] as usize..head[c + 1] as usize] {
+                                    if (b as usize) <= a {
+                                        continue;
+                                    }
+                                    let mut d = xa - x[b as usize];
+                                    wrap(&mut d, width, period_x);
+                                    let rc = r[a] + r[b as usize] + skin;
+                                    if d.norm_squared() < rc * rc {
+                                        near.push(b);
+                                    }
                                 }
                             }
                         }
                     }
+                    near.sort_unstable();
+                    out.extend(near.iter().map(|&b| [a as u32, b]));
                 }
-                out.sort_unstable();
                 out
             })
             .collect();
-        let mut pairs = Vec::with_capacity(lists.iter().map(Vec::len).sum());
-        for (a, l) in lists.iter().enumerate() {
-            pairs.extend(l.iter().map(|&b| [a as u32, b]));
-        }
+        let pairs = parts.concat();
         // Carry over the histories of the pairs present in both lists (both sorted) and
         // touching now. As LIGGGHTS 3.8 (the Debian `liggghts` 3.8.0 binary, measured in
         // dem/tests/liggghts_peer.rs and scripts/dem-liggghts-divergence): a pair that

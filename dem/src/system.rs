@@ -793,7 +793,7 @@ mod tests {
         let mut rng = grainlab::rng::SplitMix64::new(5);
         let mut values = vec![0.0, -0.0, w, -w, 0.49 * w, -0.49 * w, 0.5 * w, -0.5 * w];
         values.extend([0.99 * w, 2.5 * w, -3.7 * w, f64::NAN, f64::INFINITY, 1e-300]);
-        for e in [0.49 * w, 0.5 * w, 0.99 * w, w] {
+        for e in [0.49 * w, 0.5 * w, 0.99 * w, w, 1.5 * w] {
             let mut x = e;
             for _ in 0..8 {
                 x = x.next_down();
