@@ -599,8 +599,11 @@ impl Block<'_> {
                 &mut self.wall_bridge[li * nw..(li + 1) * nw],
             );
             let (mut fi, mut ti) = (self.f[li], self.t[li]);
+            // Wholly behind an active wall (escaped_through).
+            let mut escaped = false;
             for ((wall, h), b) in c.walls.iter().zip(wh.iter_mut()).zip(wb.iter_mut()) {
                 let dist = wall.distance(&gi.x);
+                escaped |= wall.active && dist < -gi.r;
                 if wall.active && dist < gi.r && dist > 0.0 {
                     *b = N::COHESIVE;
                     let (fw, tw) = c.law.wall(&wall.normal, dist, &body, h, c.dt);
@@ -623,10 +626,7 @@ impl Block<'_> {
                 // c − c is 0 for a finite c, NaN for an infinite or NaN one (deliberate).
                 #[allow(clippy::eq_op)]
                 let zero = (*v - *v) + (*om - *om) + (gi.x - gi.x);
-                let ok = zero.x == 0.0
-                    && zero.y == 0.0
-                    && zero.z == 0.0
-                    && escaped_through(c.walls, &gi.x, gi.r).is_none();
+                let ok = zero.x == 0.0 && zero.y == 0.0 && zero.z == 0.0 && !escaped;
                 if !ok && bad == usize::MAX {
                     bad = i;
                 }
