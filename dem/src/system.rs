@@ -106,6 +106,9 @@ pub struct System<N, T, R> {
     /// Scratch: the grains' state packed for the pair kernel, filled at each force stage.
     packed: Vec<Packed>,
     forces_valid: bool,
+    /// Blocks of the force sweep: one per thread (None), or this many (tests of the sweep's
+    /// independence of its blocks).
+    blocks: Option<usize>,
 }
 
 impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
@@ -130,6 +133,7 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
             wall_bridge: vec![false; n * nw.max(1)],
             packed: Vec::new(),
             forces_valid: false,
+            blocks: None,
         }
     }
 
@@ -238,7 +242,10 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
         let nw = self.scene.walls.len().max(1);
         let nl = &mut self.nl;
         let p = &mut self.p;
-        let bounds = block_bounds(&nl.pairs, p.len(), rayon::current_num_threads());
+        let bounds = match self.blocks {
+            Some(b) => block_bounds(&nl.pairs, p.len(), b, 1),
+            None => block_bounds(&nl.pairs, p.len(), rayon::current_num_threads(), 4096),
+        };
         let ctx = SweepContext {
             law: &self.law,
             g: &self.packed,
@@ -420,6 +427,7 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
             wall_hist: unflatten_histories(wall_hist),
             packed: Vec::new(),
             forces_valid: ck.u64("forces_valid")? != 0,
+            blocks: None,
             p,
         })
     }
@@ -578,8 +586,7 @@ impl Block<'_> {
             while k < pairs.len() && pairs[k][0] as usize == i {
                 let j = pairs[k][1] as usize;
                 if j < g1 {
-                    if let Some(pf) = c.pair(&pairs[k], &mut self.hist[k], &mut self.bridge[k])
-                    {
+                    if let Some(pf) = c.pair(&pairs[k], &mut self.hist[k], &mut self.bridge[k]) {
                         self.f[li] += pf.f;
                         self.t[li] += pf.ti;
                         self.f[j - g0] -= pf.f;
@@ -637,9 +644,18 @@ impl Block<'_> {
 }
 
 /// Block boundaries (first grain, first pair) for `threads` threads, balanced by pair
-/// count, ending with (n, pairs.len()); one block for one thread or a small system.
-fn block_bounds(pairs: &[[u32; 2]], n: usize, threads: usize) -> Vec<(usize, usize)> {
-    let blocks = if pairs.len() < 4096 { 1 } else { threads.max(1) };
+/// count, ending with (n, pairs.len()); one block for fewer than `min_pairs` pairs.
+fn block_bounds(
+    pairs: &[[u32; 2]],
+    n: usize,
+    threads: usize,
+    min_pairs: usize,
+) -> Vec<(usize, usize)> {
+    let blocks = if pairs.len() < min_pairs {
+        1
+    } else {
+        threads.max(1)
+    };
     let mut b = vec![(0, 0)];
     for s in 1..blocks {
         let g = pairs[s * pairs.len() / blocks][0] as usize;
@@ -736,6 +752,23 @@ mod tests {
             .chain(&p.w)
             .flat_map(|v| v.iter().map(|c| c.to_bits()).collect::<Vec<_>>())
             .collect()
+    }
+
+    /// The sweep over blocks of grains gives the bits of one sweep over all of them, however
+    /// many blocks (the pairs between blocks computed apart, then added in the list's order).
+    #[test]
+    fn the_force_sweep_does_not_depend_on_its_blocks() {
+        let run = |blocks| {
+            let mut s = pile();
+            s.blocks = Some(blocks);
+            s.advance(2500).unwrap();
+            assert!(s.nl.pairs.len() > 40, "a pile in contact");
+            (bits(&s), s.p.f.clone())
+        };
+        let one = run(1);
+        for blocks in [2, 3, 7, 40] {
+            assert_eq!(run(blocks), one, "{blocks} blocks");
+        }
     }
 
     #[test]
