@@ -490,13 +490,14 @@ fn pair_kernel<N: NormalModel, T: TangentialModel, R: RollingModel>(
             *b = true;
         }
         Some(law.pair(&d, d2.sqrt(), &gi.body(), &gj.body(), h, dt))
-    } else if let Some(b) = bridge.filter(|b| **b) {
-        Some(law.pair_bridge(&d, d2.sqrt(), gi.r, gj.r, b))
     } else {
-        // A pair that separated keeps its history (LIGGGHTS 3.8): touching
-        // again before the next rebuild of the list, it starts from it. It adds nothing
-        // (adding its zero force would leave the sums' bits as they are: they are never −0).
-        None
+        // A bridged pair apart: the bridge's attraction. A pair that separated keeps its
+        // history (LIGGGHTS 3.8): touching again before the next rebuild of the list, it
+        // starts from it. Otherwise it adds nothing (adding its zero force would leave the
+        // sums' bits as they are: they are never −0).
+        bridge
+            .filter(|b| **b)
+            .map(|b| law.pair_bridge(&d, d2.sqrt(), gi.r, gj.r, b))
     }
 }
 
