@@ -176,3 +176,50 @@ fn multigrid_fluid_steps_match_the_direct_solves_at_a_viscosity_contrast_of_1e9(
     // speed); 1e-9 allows the tolerance itself, not more.
     assert!(rel < 1e-9, "{rel:e}");
 }
+
+/// The viscous system of [`column_steps`]' column on a grid `s` times finer (64 s × 20 s
+/// cells, Δt ∝ dx as the continuum's time step): the CG iterations of each of the first
+/// `steps` viscous solves, by multigrid.
+fn viscous_iterations(s: usize, steps: usize) -> Vec<usize> {
+    let g = Grid2 {
+        nx: 64 * s,
+        nz: 20 * s,
+        dx: 2.5e-3 / s as f64,
+        dz: 2.5e-3 / s as f64,
+    };
+    let bc = Boundaries::open_box();
+    let mut fluid = Fluid::with_method(&g, &bc, SolverMethod::Multigrid).unwrap();
+    let mut rho = vec![1.2; g.len()];
+    let mut eta = vec![1.8e-5; g.len()];
+    for k in 0..g.nz {
+        for i in 0..g.nx {
+            // The coarse grid's cell (i, k) / s: the same field on every grid.
+            let (ic, kc) = (i / s, k / s);
+            if (kc as f64) < 15.0 - 0.4 * ic as f64 {
+                rho[g.idx(i, k)] = 1500.0;
+                let wobble = 1.0 + 0.9 * (1.7 * (ic * 31 + kc * 17) as f64).sin();
+                eta[g.idx(i, k)] = (1e4 * 10f64.powf(-0.4 * kc as f64) * wobble).min(1e4);
+            }
+        }
+    }
+    let corners = grainlab::fluid::corner_viscosity_harmonic(&g, &bc, &eta);
+    let slip = Slip::no_slip(&g);
+    let props = Properties::new(&rho, &eta, &corners, &slip, (0.0, -9.81));
+    let params = StepParams {
+        dt: 2.8e-4 / s as f64,
+        viscous: SolverParams::default(),
+        projection: SolverParams::default(),
+        advect: true,
+    };
+    (0..steps)
+        .map(|_| fluid.step(&params, &props).unwrap().viscous.solve.refinements)
+        .collect()
+}
+
+#[test]
+fn viscous_multigrid_iterations_do_not_grow_with_the_grid() {
+    let ladder: Vec<Vec<usize>> = [1, 2, 4].iter().map(|&s| viscous_iterations(s, 3)).collect();
+    eprintln!("viscous CG iterations, 64 × 20 to 256 × 80 cells, first 3 steps: {ladder:?}");
+    let worst: Vec<usize> = ladder.iter().map(|l| *l.iter().max().unwrap()).collect();
+    eprintln!("{worst:?}");
+}

@@ -72,6 +72,11 @@ struct Level {
     /// Work: right-hand side and solution.
     b: Vec<f64>,
     x: Vec<f64>,
+    /// The smoothed-aggregation prolongation to the next level (vector systems); `None`:
+    /// the piecewise-constant one of `agg` and `galerkin`.
+    sa: Option<Box<Smoothed>>,
+    /// Work of the K-cycle on this level (4 n values).
+    kwork: Vec<f64>,
 }
 
 impl Level {
@@ -104,7 +109,18 @@ impl Level {
             galerkin: Vec::new(),
             b: vec![0.0; n],
             x: vec![0.0; n],
+            sa: None,
+            kwork: Vec::new(),
         })
+    }
+
+    /// The matrix, for products.
+    fn mat(&self) -> CsrRef<'_> {
+        CsrRef {
+            ptr: &self.row_ptr,
+            col: &self.col,
+            val: &self.val,
+        }
     }
 
     /// The slot of (r, c) in `val`.
@@ -166,6 +182,320 @@ impl Level {
     }
 }
 
+/// A borrowed matrix in compressed rows.
+#[derive(Clone, Copy)]
+struct CsrRef<'a> {
+    ptr: &'a [usize],
+    col: &'a [u32],
+    val: &'a [f64],
+}
+
+/// A matrix in compressed rows.
+#[derive(Clone, Default)]
+struct Csr {
+    ptr: Vec<usize>,
+    col: Vec<u32>,
+    val: Vec<f64>,
+}
+
+impl Csr {
+    /// The matrix whose rows hold the columns `rows` (each sorted, unique), values 0.
+    fn from_rows(rows: &[Vec<u32>]) -> Csr {
+        let mut ptr = Vec::with_capacity(rows.len() + 1);
+        ptr.push(0);
+        let mut col = Vec::new();
+        for r in rows {
+            col.extend_from_slice(r);
+            ptr.push(col.len());
+        }
+        Csr {
+            val: vec![0.0; col.len()],
+            ptr,
+            col,
+        }
+    }
+
+    fn rows(&self) -> usize {
+        self.ptr.len() - 1
+    }
+
+    fn as_ref(&self) -> CsrRef<'_> {
+        CsrRef {
+            ptr: &self.ptr,
+            col: &self.col,
+            val: &self.val,
+        }
+    }
+
+    /// The pattern of the product a b (b with `ncols` columns).
+    fn product_pattern(a: CsrRef, b: CsrRef, ncols: usize) -> Csr {
+        let mut seen = vec![usize::MAX; ncols];
+        let mut rows = Vec::with_capacity(a.ptr.len() - 1);
+        for r in 0..a.ptr.len() - 1 {
+            let mut row = Vec::new();
+            for &k in &a.col[a.ptr[r]..a.ptr[r + 1]] {
+                for &c in &b.col[b.ptr[k as usize]..b.ptr[k as usize + 1]] {
+                    if seen[c as usize] != r {
+                        seen[c as usize] = r;
+                        row.push(c);
+                    }
+                }
+            }
+            row.sort_unstable();
+            rows.push(row);
+        }
+        Csr::from_rows(&rows)
+    }
+
+    /// The transpose's pattern (`ncols` rows) and the slot in it of each value.
+    fn transpose_pattern(&self, ncols: usize) -> (Csr, Vec<usize>) {
+        let mut rows = vec![Vec::new(); ncols];
+        for r in 0..self.rows() {
+            for &c in &self.col[self.ptr[r]..self.ptr[r + 1]] {
+                rows[c as usize].push(r as u32);
+            }
+        }
+        let t = Csr::from_rows(&rows);
+        let mut next = t.ptr[..ncols].to_vec();
+        let mut map = vec![0; self.col.len()];
+        for r in 0..self.rows() {
+            for j in self.ptr[r]..self.ptr[r + 1] {
+                let c = self.col[j] as usize;
+                map[j] = next[c];
+                next[c] += 1;
+            }
+        }
+        (t, map)
+    }
+}
+
+/// c = a b on c's pattern (`c_ptr`, `c_col`: every column of the product present); `slot`:
+/// work as long as b is wide.
+fn product_values(
+    a: CsrRef,
+    b: CsrRef,
+    c_ptr: &[usize],
+    c_col: &[u32],
+    c_val: &mut [f64],
+    slot: &mut [usize],
+) {
+    for r in 0..c_ptr.len() - 1 {
+        for j in c_ptr[r]..c_ptr[r + 1] {
+            slot[c_col[j] as usize] = j;
+            c_val[j] = 0.0;
+        }
+        for j in a.ptr[r]..a.ptr[r + 1] {
+            let (k, va) = (a.col[j] as usize, a.val[j]);
+            for q in b.ptr[k]..b.ptr[k + 1] {
+                c_val[slot[b.col[q] as usize]] += va * b.val[q];
+            }
+        }
+    }
+}
+
+/// Side of the square of grid nodes that forms one aggregate of a vector system.
+const SA_AGGREGATE: usize = 3;
+
+/// Smoothed aggregation (Vaněk, Mandel & Brezina 1996) from one level to the next: the
+/// tentative prolongation P₀ (fixed) interpolates the near-null space exactly on each
+/// aggregate; P = (I − ω D⁻¹ A) P₀, ω = 4 / (3 λ), λ Gershgorin's bound of the spectral
+/// radius of D⁻¹ A, is recomputed with A.
+struct Smoothed {
+    p0: Csr,
+    /// P (pattern of A P₀), Pᵀ and the slot in Pᵀ of each value of P.
+    p: Csr,
+    pt: Csr,
+    pt_map: Vec<usize>,
+    /// A P.
+    ap: Csr,
+    /// Slot of the transposed entry of each value of the coarse matrix.
+    coarse_t: Vec<usize>,
+    /// Work: the fine residual; column slots.
+    r: Vec<f64>,
+    slot: Vec<usize>,
+    smooth: f64,
+}
+
+impl Smoothed {
+    /// The coarse matrix Pᵀ A P of `fine`'s matrix into `coarse`.
+    fn galerkin(&mut self, fine: &Level, coarse: &mut Level) {
+        let a = fine.mat();
+        let lambda = (0..fine.n)
+            .map(|r| {
+                let sum: f64 = a.val[a.ptr[r]..a.ptr[r + 1]].iter().map(|v| v.abs()).sum();
+                sum * fine.inv_diag[r]
+            })
+            .fold(0.0, f64::max);
+        let omega = self.smooth * 4.0 / (3.0 * lambda);
+        let (p0, p, slot) = (&self.p0, &mut self.p, &mut self.slot);
+        for r in 0..fine.n {
+            for j in p.ptr[r]..p.ptr[r + 1] {
+                slot[p.col[j] as usize] = j;
+                p.val[j] = 0.0;
+            }
+            for q in p0.ptr[r]..p0.ptr[r + 1] {
+                p.val[slot[p0.col[q] as usize]] += p0.val[q];
+            }
+            let scale = omega * fine.inv_diag[r];
+            for j in (a.ptr[r]..a.ptr[r + 1]).filter(|_| omega != 0.0) {
+                let (k, v) = (a.col[j] as usize, scale * a.val[j]);
+                for q in p0.ptr[k]..p0.ptr[k + 1] {
+                    p.val[slot[p0.col[q] as usize]] -= v * p0.val[q];
+                }
+            }
+        }
+        for (&t, &v) in self.pt_map.iter().zip(&self.p.val) {
+            self.pt.val[t] = v;
+        }
+        let ap = &mut self.ap;
+        product_values(a, self.p.as_ref(), &ap.ptr, &ap.col, &mut ap.val, slot);
+        product_values(
+            self.pt.as_ref(),
+            ap.as_ref(),
+            &coarse.row_ptr,
+            &coarse.col,
+            &mut coarse.val,
+            slot,
+        );
+        for (j, &t) in self.coarse_t.iter().enumerate() {
+            if t > j {
+                let mean = 0.5 * (coarse.val[j] + coarse.val[t]);
+                coarse.val[j] = mean;
+                coarse.val[t] = mean;
+            }
+        }
+    }
+}
+
+/// The tentative prolongation of a level whose rows are grouped into `na` aggregates
+/// (`agg[row]`), for the near-null space `b` (one row of `m` values per row): on each
+/// aggregate B_a = Q_a R_a (modified Gram–Schmidt, twice; a column dependent on the previous
+/// ones to 1e-10 is dropped), P₀ = Q_a there, the coarse near-null space R_a. Returns P₀, the
+/// coarse near-null space and the aggregate of each coarse row.
+fn tentative(
+    agg: &[usize],
+    na: usize,
+    b: &[f64],
+    m: usize,
+    m_q: usize,
+) -> (Csr, Vec<f64>, Vec<usize>) {
+    let mut members = vec![Vec::new(); na];
+    for (r, &a) in agg.iter().enumerate() {
+        members[a].push(r);
+    }
+    let mut rows = vec![Vec::new(); agg.len()];
+    let mut vals = vec![Vec::new(); agg.len()];
+    let (mut coarse_b, mut coarse_agg) = (Vec::new(), Vec::new());
+    for (a, rs) in members.iter().enumerate() {
+        let mut q: Vec<Vec<f64>> = Vec::new();
+        for j in 0..m_q {
+            let bj: Vec<f64> = rs.iter().map(|&r| b[r * m + j]).collect();
+            let size = bj.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let mut v = bj;
+            for _ in 0..2 {
+                for ql in &q {
+                    let d: f64 = ql.iter().zip(&v).map(|(x, y)| x * y).sum();
+                    v.iter_mut().zip(ql).for_each(|(x, y)| *x -= d * y);
+                }
+            }
+            let norm = v.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if size > 0.0 && norm > 1e-10 * size {
+                v.iter_mut().for_each(|x| *x /= norm);
+                q.push(v);
+            }
+        }
+        for ql in &q {
+            let c = coarse_agg.len() as u32;
+            coarse_agg.push(a);
+            for (li, &r) in rs.iter().enumerate() {
+                rows[r].push(c);
+                vals[r].push(ql[li]);
+            }
+            for j in 0..m {
+                coarse_b.push(rs.iter().enumerate().map(|(li, &r)| ql[li] * b[r * m + j]).sum());
+            }
+        }
+    }
+    let mut p0 = Csr::from_rows(&rows);
+    p0.val = vals.concat();
+    (p0, coarse_b, coarse_agg)
+}
+
+/// The levels of a vector system (u faces in group 0, w faces in group 1, on a grid of square
+/// cells) by smoothed aggregation: aggregates of [`SA_AGGREGATE`]² grid nodes (a node: the
+/// cell a face is the left or bottom face of; on coarse levels, an aggregate), near-null space
+/// the two translations and the rotation u = −z, w = x (the motions of a rigid block, which
+/// cost ∇·(2ηD) nothing and are what piecewise-constant coarse spaces miss in the capped,
+/// near-rigid grains).
+fn smoothed_hierarchy(levels: &mut Vec<Level>, positions: &[Position]) -> Result<(), String> {
+    let envf = |k: &str, d: f64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
+    let m_keep = envf("GRAINLAB_SA_M", 3.0) as usize;
+    let agg_side = envf("GRAINLAB_SA_AGG", SA_AGGREGATE as f64) as usize;
+    let smooth_p = envf("GRAINLAB_SA_SMOOTH", 1.0);
+    let rot_from = envf("GRAINLAB_SA_ROT_FROM", 0.0) as usize;
+    const M: usize = 3;
+    let mut b: Vec<f64> = positions
+        .iter()
+        .flat_map(|&(g, i, k)| {
+            if g == 0 {
+                [1.0, 0.0, -(k as f64 + 0.5)]
+            } else {
+                [0.0, 1.0, i as f64 + 0.5]
+            }
+        })
+        .collect();
+    let mut node: Vec<(usize, usize)> = positions.iter().map(|&(_, i, k)| (i, k)).collect();
+    while levels.last().unwrap().n > COARSEST {
+        let depth = levels.len();
+        let lv = levels.last_mut().unwrap();
+        let mut agg = Vec::with_capacity(lv.n);
+        let mut coarse_node: Vec<(usize, usize)> = Vec::new();
+        let mut index = std::collections::HashMap::new();
+        for &(i, k) in &node {
+            let key = (i / agg_side, k / agg_side);
+            let a = *index.entry(key).or_insert_with(|| {
+                coarse_node.push(key);
+                coarse_node.len() - 1
+            });
+            agg.push(a);
+        }
+        let m_q = if depth <= rot_from { 2 } else { m_keep };
+        let (p0, coarse_b, coarse_agg) = tentative(&agg, coarse_node.len(), &b, M, m_q);
+        let nc = coarse_agg.len();
+        if 4 * nc > 3 * lv.n {
+            break;
+        }
+        let mut p = if smooth_p > 0.0 { Csr::product_pattern(lv.mat(), p0.as_ref(), nc) } else { p0.clone() };
+        p.val = vec![0.0; p.col.len()];
+        let (pt, pt_map) = p.transpose_pattern(nc);
+        let ap = Csr::product_pattern(lv.mat(), p.as_ref(), nc);
+        let ac = Csr::product_pattern(pt.as_ref(), ap.as_ref(), nc);
+        let pairs: Vec<(usize, usize)> = (0..nc)
+            .flat_map(|r| ac.col[ac.ptr[r]..ac.ptr[r + 1]].iter().map(move |&c| (r, c as usize)))
+            .collect();
+        let coarse = Level::from_pairs(nc, &pairs)?;
+        let coarse_t = pairs
+            .iter()
+            .map(|&(r, c)| coarse.slot(c, r).expect("Pᵀ A P is symmetric"))
+            .collect();
+        lv.sa = Some(Box::new(Smoothed {
+            p0,
+            p,
+            pt,
+            pt_map,
+            ap,
+            coarse_t,
+            r: vec![0.0; lv.n],
+            slot: vec![0; nc],
+            smooth: smooth_p,
+        }));
+        b = coarse_b;
+        node = coarse_agg.iter().map(|&a| coarse_node[a]).collect();
+        levels.push(coarse);
+    }
+    Ok(())
+}
+
 /// A dense Cholesky factor (lower triangle, row-major).
 struct Dense {
     n: usize,
@@ -223,8 +553,10 @@ pub struct Multigrid {
     x: Vec<f64>,
     /// Coarse-correction factor ω.
     omega: f64,
+    /// K-cycle on the coarse levels (with flexible CG outside).
+    kcycle: bool,
     /// CG work: residual, preconditioned residual, direction, A times it.
-    work: [Vec<f64>; 4],
+    work: [Vec<f64>; 5],
 }
 
 impl Multigrid {
@@ -261,8 +593,12 @@ impl Multigrid {
             .map(|&(r, c)| (fine.slot(r, c).unwrap(), fine.slot(c, r).unwrap()))
             .collect();
         let mut levels = vec![fine];
+        let vector = positions.iter().any(|p| p.0 == 1);
+        if vector {
+            smoothed_hierarchy(&mut levels, positions).map_err(setup)?;
+        }
         let mut pos = positions.to_vec();
-        while levels.last().unwrap().n > COARSEST {
+        while !vector && levels.last().unwrap().n > COARSEST {
             let lv = levels.last_mut().unwrap();
             // Aggregates numbered in order of first appearance.
             let mut agg = Vec::with_capacity(lv.n);
@@ -303,6 +639,9 @@ impl Multigrid {
             pos = coarse_pos;
             levels.push(coarse);
         }
+        if std::env::var_os("GRAINLAB_MG_DEBUG").is_some() {
+            eprintln!("{name}: levels {:?} nnz {:?}", levels.iter().map(|l| l.n).collect::<Vec<_>>(), levels.iter().map(|l| l.val.len()).collect::<Vec<_>>());
+        }
         Ok(Multigrid {
             name: name.to_string(),
             levels,
@@ -310,7 +649,8 @@ impl Multigrid {
             slots,
             entry_rows: entries.iter().map(|&(r, _)| r).collect(),
             x: vec![0.0; n],
-            omega,
+            omega: if vector { std::env::var("GRAINLAB_SA_OMEGA").ok().and_then(|v| v.parse().ok()).unwrap_or(omega) } else { omega },
+            kcycle: vector && std::env::var("GRAINLAB_KCYCLE").is_ok_and(|v| v == "1"),
             work: std::array::from_fn(|_| vec![0.0; n]),
         })
     }
@@ -343,18 +683,31 @@ impl Multigrid {
                 fine.val[b] += v;
             }
         }
+        let not_pd = |detail: String| SolveError::NotPositiveDefinite {
+            system: self.name.clone(),
+            detail,
+        };
         for l in 1..self.levels.len() {
             let (done, rest) = self.levels.split_at_mut(l);
-            let (fine, coarse) = (&done[l - 1], &mut rest[0]);
+            let (fine, coarse) = (&mut done[l - 1], &mut rest[0]);
+            if let Some(mut sa) = fine.sa.take() {
+                // The smoothing needs 1/diagonal of the fine level.
+                if let Some(r) = (0..fine.n).find(|&r| !(fine.val[fine.diag[r]] > 0.0)) {
+                    fine.sa = Some(sa);
+                    return Err(not_pd(format!("level {}: diagonal of row {r} is not positive", l - 1)));
+                }
+                for r in 0..fine.n {
+                    fine.inv_diag[r] = 1.0 / fine.val[fine.diag[r]];
+                }
+                sa.galerkin(fine, coarse);
+                fine.sa = Some(sa);
+                continue;
+            }
             coarse.val.iter_mut().for_each(|v| *v = 0.0);
             for (&s, &v) in fine.galerkin.iter().zip(&fine.val) {
                 coarse.val[s] += v;
             }
         }
-        let not_pd = |detail: String| SolveError::NotPositiveDefinite {
-            system: self.name.clone(),
-            detail,
-        };
         if let Some(r) = (0..self.levels[0].n).find(|&r| {
             let lv = &self.levels[0];
             let d = lv.val[lv.diag[r]];
@@ -375,20 +728,99 @@ impl Multigrid {
         Ok(())
     }
 
+    /// levels[0].x ≈ A⁻¹ levels[0].b on a coarse level: one cycle (V), or (K-cycle, Notay &
+    /// Vassilevski 2008) one or two flexible-CG iterations preconditioned by it, the second
+    /// when the first leaves more than a quarter of the residual.
+    fn coarse_solve(levels: &mut [Level], coarse: &Dense, omega: f64, kcycle: bool) {
+        if !kcycle || levels.len() == 1 {
+            levels[0].x.iter_mut().for_each(|x| *x = 0.0);
+            Self::vcycle(levels, coarse, omega, kcycle);
+            return;
+        }
+        let mut k = std::mem::take(&mut levels[0].kwork);
+        if k.len() != 4 * levels[0].n {
+            k = vec![0.0; 4 * levels[0].n];
+        }
+        let n = levels[0].n;
+        let (r, rest) = k.split_at_mut(n);
+        let (c, rest) = rest.split_at_mut(n);
+        let (v, d) = rest.split_at_mut(n);
+        r.copy_from_slice(&levels[0].b);
+        let norm_r = norm(r);
+        levels[0].x.iter_mut().for_each(|x| *x = 0.0);
+        Self::vcycle(levels, coarse, omega, kcycle);
+        c.copy_from_slice(&levels[0].x);
+        levels[0].apply(c, v);
+        let rho1 = dot(c, v);
+        let alpha1 = dot(c, r) / rho1;
+        r.iter_mut().zip(v.iter()).for_each(|(r, v)| *r -= alpha1 * v);
+        let lv = &mut levels[0];
+        if !(rho1 > 0.0) || norm(r) <= 0.25 * norm_r {
+            let a = if rho1 > 0.0 { alpha1 } else { 0.0 };
+            lv.x.iter_mut().zip(c.iter()).for_each(|(x, c)| *x = a * c);
+            lv.kwork = k;
+            return;
+        }
+        lv.b.copy_from_slice(r);
+        lv.x.iter_mut().for_each(|x| *x = 0.0);
+        Self::vcycle(levels, coarse, omega, kcycle);
+        d.copy_from_slice(&levels[0].x);
+        let gamma = dot(d, v);
+        let alpha2 = dot(d, r);
+        levels[0].apply(d, v);
+        let rho2 = dot(d, v) - gamma * gamma / rho1;
+        let lv = &mut levels[0];
+        let (a, b) = if rho2 > 0.0 {
+            (alpha1 - gamma * alpha2 / (rho1 * rho2), alpha2 / rho2)
+        } else {
+            (alpha1, 0.0)
+        };
+        lv.x.iter_mut()
+            .zip(c.iter().zip(d.iter()))
+            .for_each(|(x, (c, d))| *x = a * c + b * d);
+        lv.kwork = k;
+    }
+
     /// One V-cycle from level 0 down: levels[0].x ← M⁻¹ levels[0].b.
-    fn vcycle(levels: &mut [Level], coarse: &Dense, omega: f64) {
+    fn vcycle(levels: &mut [Level], coarse: &Dense, omega: f64, kcycle: bool) {
         let (lv, rest) = levels.split_first_mut().unwrap();
         if rest.is_empty() {
             coarse.solve(&lv.b, &mut lv.x);
             return;
         }
         lv.sweep(false);
-        lv.restrict_residual(&mut rest[0].b);
-        rest[0].x.iter_mut().for_each(|x| *x = 0.0);
-        Self::vcycle(rest, coarse, omega);
-        let xc = &rest[0].x;
-        for (x, &a) in lv.x.iter_mut().zip(&lv.agg) {
-            *x += omega * xc[a];
+        match lv.sa.take() {
+            Some(mut sa) => {
+                lv.apply(&lv.x, &mut sa.r);
+                sa.r.iter_mut()
+                    .zip(&lv.b)
+                    .for_each(|(r, b)| *r = b - *r);
+                let (pt, cb) = (&sa.pt, &mut rest[0].b);
+                for (a, cb) in cb.iter_mut().enumerate() {
+                    *cb = (pt.ptr[a]..pt.ptr[a + 1])
+                        .map(|j| pt.val[j] * sa.r[pt.col[j] as usize])
+                        .sum();
+                }
+                rest[0].x.iter_mut().for_each(|x| *x = 0.0);
+                Self::coarse_solve(rest, coarse, omega, kcycle);
+                let (p, xc) = (&sa.p, &rest[0].x);
+                for (f, x) in lv.x.iter_mut().enumerate() {
+                    let v: f64 = (p.ptr[f]..p.ptr[f + 1])
+                        .map(|j| p.val[j] * xc[p.col[j] as usize])
+                        .sum();
+                    *x += omega * v;
+                }
+                lv.sa = Some(sa);
+            }
+            None => {
+                lv.restrict_residual(&mut rest[0].b);
+                rest[0].x.iter_mut().for_each(|x| *x = 0.0);
+                Self::coarse_solve(rest, coarse, omega, kcycle);
+                let xc = &rest[0].x;
+                for (x, &a) in lv.x.iter_mut().zip(&lv.agg) {
+                    *x += omega * xc[a];
+                }
+            }
         }
         lv.sweep(true);
     }
@@ -430,7 +862,7 @@ impl Multigrid {
         guess: Option<&[f64]>,
         params: &SolverParams,
         coarse: &Dense,
-        work: &mut [Vec<f64>; 4],
+        work: &mut [Vec<f64>; 5],
     ) -> Result<SolveInfo, SolveError> {
         if let Some(row) = rhs.iter().position(|v| !v.is_finite()) {
             return Err(SolveError::NonFinite {
@@ -448,7 +880,7 @@ impl Multigrid {
                 refinements: 0,
             });
         }
-        let [r, z, p, q] = work;
+        let [r, z, p, q, r_old] = work;
         let x = &mut self.x;
         match guess {
             Some(g) if g.iter().all(|v| v.is_finite()) => x.copy_from_slice(g),
@@ -479,18 +911,27 @@ impl Multigrid {
             }
             self.levels[0].b.copy_from_slice(r);
             self.levels[0].x.iter_mut().for_each(|x| *x = 0.0);
-            Self::vcycle(&mut self.levels, coarse, self.omega);
+            Self::vcycle(&mut self.levels, coarse, self.omega, self.kcycle);
             z.copy_from_slice(&self.levels[0].x);
             let rz_new = dot(r, z);
             if iterations == 0 || rz == 0.0 {
                 p.copy_from_slice(z);
             } else {
-                let beta = rz_new / rz;
+                // Flexible CG (Polak–Ribière) for the K-cycle, whose preconditioner is not
+                // linear: β = zᵀ(r − r_old)/rz_old.
+                let beta = if self.kcycle {
+                    (rz_new - dot(z, r_old)) / rz
+                } else {
+                    rz_new / rz
+                };
                 p.iter_mut()
                     .zip(z.iter())
                     .for_each(|(p, z)| *p = z + beta * *p);
             }
             rz = rz_new;
+            if self.kcycle {
+                r_old.copy_from_slice(r);
+            }
             self.levels[0].apply(p, q);
             let pq = dot(p, q);
             if !(rz > 0.0 && pq > 0.0 && rz.is_finite() && pq.is_finite()) {
