@@ -177,49 +177,146 @@ fn multigrid_fluid_steps_match_the_direct_solves_at_a_viscosity_contrast_of_1e9(
     assert!(rel < 1e-9, "{rel:e}");
 }
 
-/// The viscous system of [`column_steps`]' column on a grid `s` times finer (64 s × 20 s
-/// cells, Δt ∝ dx as the continuum's time step): the CG iterations of each of the first
-/// `steps` viscous solves, by multigrid.
-fn viscous_iterations(s: usize, steps: usize) -> Vec<usize> {
-    let g = Grid2 {
-        nx: 64 * s,
-        nz: 20 * s,
-        dx: 2.5e-3 / s as f64,
-        dz: 2.5e-3 / s as f64,
+/// The viscous operator ρ/Δt + ∇·(2ηD) of the MAC grid (u on x faces, w on z faces, unit
+/// cell 1 / `s` of a 64 × 20 box's) built from its quadratic form, Σ_cells 2η (∂u/∂x² +
+/// ∂w/∂z²) + Σ_interior corners η (∂u/∂z + ∂w/∂x)² + Σ_faces ρ/Δt (u² or w²), times the cell
+/// area: walls all round (no normal velocity). The column of [`column_steps`] (ρ 1500, η
+/// from 10⁴ Pa s down to ~1 Pa s, wobbling cell by cell) in air (1.2, 1.8e-5 Pa s): a
+/// contrast of 10⁹. Δt ∝ h as in the continuum. Returns (entries, values, positions).
+#[allow(clippy::type_complexity)]
+fn viscous(s: usize) -> (Vec<(usize, usize)>, Vec<f64>, Vec<(u8, usize, usize)>) {
+    let (nx, nz) = (64 * s, 20 * s);
+    let h = 2.5e-3 / s as f64;
+    let dt = 2.8e-4 / s as f64;
+    let cell = |i: usize, k: usize| {
+        let (ic, kc) = (i / s, k / s);
+        if (kc as f64) < 15.0 - 0.4 * ic as f64 {
+            let wobble = 1.0 + 0.9 * (1.7 * (ic * 31 + kc * 17) as f64).sin();
+            (
+                1500.0,
+                (1e4 * 10f64.powf(-0.4 * kc as f64) * wobble).min(1e4),
+            )
+        } else {
+            (1.2, 1.8e-5)
+        }
     };
-    let bc = Boundaries::open_box();
-    let mut fluid = Fluid::with_method(&g, &bc, SolverMethod::Multigrid).unwrap();
-    let mut rho = vec![1.2; g.len()];
-    let mut eta = vec![1.8e-5; g.len()];
-    for k in 0..g.nz {
-        for i in 0..g.nx {
-            // The coarse grid's cell (i, k) / s: the same field on every grid.
-            let (ic, kc) = (i / s, k / s);
-            if (kc as f64) < 15.0 - 0.4 * ic as f64 {
-                rho[g.idx(i, k)] = 1500.0;
-                let wobble = 1.0 + 0.9 * (1.7 * (ic * 31 + kc * 17) as f64).sin();
-                eta[g.idx(i, k)] = (1e4 * 10f64.powf(-0.4 * kc as f64) * wobble).min(1e4);
+    // Unknowns: u at (i, k), 1 ≤ i < nx; w at (i, k), 1 ≤ k < nz.
+    let uid = |i: usize, k: usize| (i >= 1 && i < nx).then(|| k * (nx - 1) + i - 1);
+    let nu = (nx - 1) * nz;
+    let wid = |i: usize, k: usize| (k >= 1 && k < nz).then(|| nu + (k - 1) * nx + i);
+    let n = nu + nx * (nz - 1);
+    let mut pos = vec![(0u8, 0, 0); n];
+    let mut a = std::collections::BTreeMap::new();
+    // weight × gᵀ g for a difference g = Σ c_j x_j.
+    let mut add = |w: f64, g: &[(Option<usize>, f64)]| {
+        for &(r, cr) in g {
+            for &(c, cc) in g {
+                if let (Some(r), Some(c)) = (r, c) {
+                    if r >= c {
+                        *a.entry((r, c)).or_insert(0.0) += w * cr * cc;
+                    }
+                }
+            }
+        }
+    };
+    for k in 0..nz {
+        for i in 0..nx {
+            let (_, eta) = cell(i, k);
+            add(2.0 * eta, &[(uid(i + 1, k), 1.0), (uid(i, k), -1.0)]);
+            add(2.0 * eta, &[(wid(i, k + 1), 1.0), (wid(i, k), -1.0)]);
+        }
+    }
+    for k in 1..nz {
+        for i in 1..nx {
+            let eta = [
+                cell(i - 1, k - 1),
+                cell(i, k - 1),
+                cell(i - 1, k),
+                cell(i, k),
+            ]
+            .iter()
+            .map(|c| 0.25 / c.1)
+            .sum::<f64>()
+            .recip();
+            let g = [
+                (uid(i, k), 1.0),
+                (uid(i, k - 1), -1.0),
+                (wid(i, k), 1.0),
+                (wid(i - 1, k), -1.0),
+            ];
+            add(eta, &g);
+        }
+    }
+    for k in 0..nz {
+        for i in 0..=nx {
+            if let Some(u) = uid(i, k) {
+                pos[u] = (0, i, k);
+                add(
+                    0.5 * (cell(i - 1, k).0 + cell(i, k).0) * h * h / dt,
+                    &[(Some(u), 1.0)],
+                );
             }
         }
     }
-    let corners = grainlab::fluid::corner_viscosity_harmonic(&g, &bc, &eta);
-    let slip = Slip::no_slip(&g);
-    let props = Properties::new(&rho, &eta, &corners, &slip, (0.0, -9.81));
-    let params = StepParams {
-        dt: 2.8e-4 / s as f64,
-        viscous: SolverParams::default(),
-        projection: SolverParams::default(),
-        advect: true,
+    for k in 0..=nz {
+        for i in 0..nx {
+            if let Some(w) = wid(i, k) {
+                pos[w] = (1, i, k);
+                add(
+                    0.5 * (cell(i, k - 1).0 + cell(i, k).0) * h * h / dt,
+                    &[(Some(w), 1.0)],
+                );
+            }
+        }
+    }
+    let (entries, values) = a.into_iter().unzip();
+    (entries, values, pos)
+}
+
+/// CG iterations of the viscous system on the grid `s` times finer than 64 × 20 cells, by
+/// the rigid-mode K-cycle or (`rigid` false) the continuum's aggregation (ω = 1.3); checked
+/// against the direct solve.
+fn viscous_iterations(s: usize, rigid: bool) -> usize {
+    let (entries, values, pos) = viscous(s);
+    let n = pos.len();
+    let mut mg = if rigid {
+        Multigrid::with_rigid_modes("viscous", n, &entries, &pos).unwrap()
+    } else {
+        Multigrid::new("viscous", n, &entries, &pos, 1.3).unwrap()
     };
-    (0..steps)
-        .map(|_| fluid.step(&params, &props).unwrap().viscous.solve.refinements)
-        .collect()
+    mg.factor(&values).unwrap();
+    let mut x = rhs(n);
+    let info = mg.solve(&mut x, None, &SolverParams::default()).unwrap();
+    assert!(info.residual <= 1e-9);
+    if s == 1 {
+        let mut direct = SpdSolver::new("viscous", n, &entries).unwrap();
+        direct.factor(&values).unwrap();
+        let mut exact = rhs(n);
+        direct.solve(&mut exact, &SolverParams::default()).unwrap();
+        let err = x
+            .iter()
+            .zip(&exact)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let size = exact.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(err < 1e-6 * size, "{err:e} of {size:e}");
+    }
+    info.refinements
 }
 
 #[test]
-fn viscous_multigrid_iterations_do_not_grow_with_the_grid() {
-    let ladder: Vec<Vec<usize>> = [1, 2, 4].iter().map(|&s| viscous_iterations(s, 3)).collect();
-    eprintln!("viscous CG iterations, 64 × 20 to 256 × 80 cells, first 3 steps: {ladder:?}");
-    let worst: Vec<usize> = ladder.iter().map(|l| *l.iter().max().unwrap()).collect();
-    eprintln!("{worst:?}");
+fn viscous_multigrid_with_rigid_modes_is_nearly_h_independent() {
+    let grids = [1, 2, 4, 8];
+    let rigid: Vec<usize> = grids.iter().map(|&s| viscous_iterations(s, true)).collect();
+    let plain: Vec<usize> = grids
+        .iter()
+        .map(|&s| viscous_iterations(s, false))
+        .collect();
+    eprintln!("viscous CG iterations, 64 × 20 to 512 × 160 cells: rigid modes + K-cycle {rigid:?}, aggregation {plain:?}");
+    // Allowed for the rigid-mode K-cycle: at most 2 more per doubling, 4 over the 64-fold
+    // increase of unknowns. The continuum's aggregation exceeds that (asserted: the problem
+    // has the modes that make it grow).
+    let flat = |l: &[usize]| l.windows(2).all(|w| w[1] <= w[0] + 2) && l[3] <= l[0] + 4;
+    assert!(flat(&rigid), "{rigid:?}");
+    assert!(!flat(&plain), "{plain:?}");
 }

@@ -34,6 +34,22 @@
 //! transposes, so the cycle is a symmetric positive definite preconditioner M⁻¹ and CG
 //! applies.
 //!
+//! # Rigid modes and the K-cycle ([`Multigrid::with_rigid_modes`], vector systems)
+//!
+//! Piecewise-constant coarse spaces do not hold the rotations of the near-rigid blocks of
+//! ∇·(2ηD) (capped grains: η/ρ ≈ 7 m²/s), so the V-cycle's CG iterations on the viscous system
+//! grow with the grid (about ∝ h^-0.8). The alternative keeps u and w of 2 × 2 grid nodes in
+//! one aggregate with three coarse unknowns, P restricted to the aggregate being the
+//! orthonormalised (Gram–Schmidt) translations and rotation u = −z, w = x, the coarse near-null
+//! space their coefficients R (the tentative prolongation of smoothed aggregation, Vaněk,
+//! Mandel & Brezina 1996, unsmoothed), and replaces the V-cycle's coarse correction by a
+//! K-cycle (Notay & Vassilevski 2008): on each coarse level one flexible-CG iteration
+//! preconditioned by the cycle below, a second if the first leaves more than a quarter of the
+//! residual; the outer CG is then flexible (Polak–Ribière β). Coarse matrices are Pᵀ A P by
+//! two sparse products on patterns computed once. Measured (docs/benchmarks.md): iterations
+//! nearly flat, but each costs more than the V-cycle saves, so the continuum keeps
+//! [`Multigrid::new`].
+//!
 //! # Solve and check
 //!
 //! CG on A x = b from a starting guess given by the caller (u* for the viscous stage), preconditioned by one V-cycle per
@@ -72,9 +88,9 @@ struct Level {
     /// Work: right-hand side and solution.
     b: Vec<f64>,
     x: Vec<f64>,
-    /// The smoothed-aggregation prolongation to the next level (vector systems); `None`:
-    /// the piecewise-constant one of `agg` and `galerkin`.
-    sa: Option<Box<Smoothed>>,
+    /// The rigid-mode prolongation to the next level ([`Multigrid::with_rigid_modes`]);
+    /// `None`: the piecewise-constant one of `agg` and `galerkin`.
+    rigid: Option<Box<Rigid>>,
     /// Work of the K-cycle on this level (4 n values).
     kwork: Vec<f64>,
 }
@@ -109,7 +125,7 @@ impl Level {
             galerkin: Vec::new(),
             b: vec![0.0; n],
             x: vec![0.0; n],
-            sa: None,
+            rigid: None,
             kwork: Vec::new(),
         })
     }
@@ -294,18 +310,15 @@ fn product_values(
 }
 
 /// Side of the square of grid nodes that forms one aggregate of a vector system.
-const SA_AGGREGATE: usize = 3;
+const RIGID_AGGREGATE: usize = 2;
 
-/// Smoothed aggregation (Vaněk, Mandel & Brezina 1996) from one level to the next: the
-/// tentative prolongation P₀ (fixed) interpolates the near-null space exactly on each
-/// aggregate; P = (I − ω D⁻¹ A) P₀, ω = 4 / (3 λ), λ Gershgorin's bound of the spectral
-/// radius of D⁻¹ A, is recomputed with A.
-struct Smoothed {
-    p0: Csr,
-    /// P (pattern of A P₀), Pᵀ and the slot in Pᵀ of each value of P.
+/// The prolongation P of a vector system's level to the next (see
+/// [`Multigrid::with_rigid_modes`]): on each aggregate the orthonormal basis of the rigid
+/// motions restricted to it (fixed), so A_c = Pᵀ A P is recomputed with A.
+struct Rigid {
     p: Csr,
+    /// Pᵀ (fixed, like P).
     pt: Csr,
-    pt_map: Vec<usize>,
     /// A P.
     ap: Csr,
     /// Slot of the transposed entry of each value of the coarse matrix.
@@ -313,49 +326,28 @@ struct Smoothed {
     /// Work: the fine residual; column slots.
     r: Vec<f64>,
     slot: Vec<usize>,
-    smooth: f64,
 }
 
-impl Smoothed {
-    /// The coarse matrix Pᵀ A P of `fine`'s matrix into `coarse`.
+impl Rigid {
+    /// The coarse matrix Pᵀ A P of `fine`'s matrix into `coarse`, symmetrised (the two
+    /// triangles are summed in different orders).
     fn galerkin(&mut self, fine: &Level, coarse: &mut Level) {
-        let a = fine.mat();
-        let lambda = (0..fine.n)
-            .map(|r| {
-                let sum: f64 = a.val[a.ptr[r]..a.ptr[r + 1]].iter().map(|v| v.abs()).sum();
-                sum * fine.inv_diag[r]
-            })
-            .fold(0.0, f64::max);
-        let omega = self.smooth * 4.0 / (3.0 * lambda);
-        let (p0, p, slot) = (&self.p0, &mut self.p, &mut self.slot);
-        for r in 0..fine.n {
-            for j in p.ptr[r]..p.ptr[r + 1] {
-                slot[p.col[j] as usize] = j;
-                p.val[j] = 0.0;
-            }
-            for q in p0.ptr[r]..p0.ptr[r + 1] {
-                p.val[slot[p0.col[q] as usize]] += p0.val[q];
-            }
-            let scale = omega * fine.inv_diag[r];
-            for j in (a.ptr[r]..a.ptr[r + 1]).filter(|_| omega != 0.0) {
-                let (k, v) = (a.col[j] as usize, scale * a.val[j]);
-                for q in p0.ptr[k]..p0.ptr[k + 1] {
-                    p.val[slot[p0.col[q] as usize]] -= v * p0.val[q];
-                }
-            }
-        }
-        for (&t, &v) in self.pt_map.iter().zip(&self.p.val) {
-            self.pt.val[t] = v;
-        }
         let ap = &mut self.ap;
-        product_values(a, self.p.as_ref(), &ap.ptr, &ap.col, &mut ap.val, slot);
+        product_values(
+            fine.mat(),
+            self.p.as_ref(),
+            &ap.ptr,
+            &ap.col,
+            &mut ap.val,
+            &mut self.slot,
+        );
         product_values(
             self.pt.as_ref(),
             ap.as_ref(),
             &coarse.row_ptr,
             &coarse.col,
             &mut coarse.val,
-            slot,
+            &mut self.slot,
         );
         for (j, &t) in self.coarse_t.iter().enumerate() {
             if t > j {
@@ -372,13 +364,7 @@ impl Smoothed {
 /// aggregate B_a = Q_a R_a (modified Gram–Schmidt, twice; a column dependent on the previous
 /// ones to 1e-10 is dropped), P₀ = Q_a there, the coarse near-null space R_a. Returns P₀, the
 /// coarse near-null space and the aggregate of each coarse row.
-fn tentative(
-    agg: &[usize],
-    na: usize,
-    b: &[f64],
-    m: usize,
-    m_q: usize,
-) -> (Csr, Vec<f64>, Vec<usize>) {
+fn tentative(agg: &[usize], na: usize, b: &[f64], m: usize) -> (Csr, Vec<f64>, Vec<usize>) {
     let mut members = vec![Vec::new(); na];
     for (r, &a) in agg.iter().enumerate() {
         members[a].push(r);
@@ -388,7 +374,7 @@ fn tentative(
     let (mut coarse_b, mut coarse_agg) = (Vec::new(), Vec::new());
     for (a, rs) in members.iter().enumerate() {
         let mut q: Vec<Vec<f64>> = Vec::new();
-        for j in 0..m_q {
+        for j in 0..m {
             let bj: Vec<f64> = rs.iter().map(|&r| b[r * m + j]).collect();
             let size = bj.iter().map(|v| v * v).sum::<f64>().sqrt();
             let mut v = bj;
@@ -412,7 +398,12 @@ fn tentative(
                 vals[r].push(ql[li]);
             }
             for j in 0..m {
-                coarse_b.push(rs.iter().enumerate().map(|(li, &r)| ql[li] * b[r * m + j]).sum());
+                coarse_b.push(
+                    rs.iter()
+                        .enumerate()
+                        .map(|(li, &r)| ql[li] * b[r * m + j])
+                        .sum(),
+                );
             }
         }
     }
@@ -422,17 +413,11 @@ fn tentative(
 }
 
 /// The levels of a vector system (u faces in group 0, w faces in group 1, on a grid of square
-/// cells) by smoothed aggregation: aggregates of [`SA_AGGREGATE`]² grid nodes (a node: the
-/// cell a face is the left or bottom face of; on coarse levels, an aggregate), near-null space
-/// the two translations and the rotation u = −z, w = x (the motions of a rigid block, which
-/// cost ∇·(2ηD) nothing and are what piecewise-constant coarse spaces miss in the capped,
-/// near-rigid grains).
-fn smoothed_hierarchy(levels: &mut Vec<Level>, positions: &[Position]) -> Result<(), String> {
-    let envf = |k: &str, d: f64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
-    let m_keep = envf("GRAINLAB_SA_M", 3.0) as usize;
-    let agg_side = envf("GRAINLAB_SA_AGG", SA_AGGREGATE as f64) as usize;
-    let smooth_p = envf("GRAINLAB_SA_SMOOTH", 1.0);
-    let rot_from = envf("GRAINLAB_SA_ROT_FROM", 0.0) as usize;
+/// cells): aggregates of [`RIGID_AGGREGATE`]² grid nodes (a node: the cell a face is the left
+/// or bottom face of; on coarse levels, an aggregate), each carrying the two translations and
+/// the rotation u = −z, w = x (the motions of a rigid block, which cost ∇·(2ηD) nothing and
+/// which piecewise-constant coarse spaces miss in the capped, near-rigid grains).
+fn rigid_hierarchy(levels: &mut Vec<Level>, positions: &[Position]) -> Result<(), String> {
     const M: usize = 3;
     let mut b: Vec<f64> = positions
         .iter()
@@ -446,48 +431,48 @@ fn smoothed_hierarchy(levels: &mut Vec<Level>, positions: &[Position]) -> Result
         .collect();
     let mut node: Vec<(usize, usize)> = positions.iter().map(|&(_, i, k)| (i, k)).collect();
     while levels.last().unwrap().n > COARSEST {
-        let depth = levels.len();
         let lv = levels.last_mut().unwrap();
         let mut agg = Vec::with_capacity(lv.n);
         let mut coarse_node: Vec<(usize, usize)> = Vec::new();
         let mut index = std::collections::HashMap::new();
         for &(i, k) in &node {
-            let key = (i / agg_side, k / agg_side);
+            let key = (i / RIGID_AGGREGATE, k / RIGID_AGGREGATE);
             let a = *index.entry(key).or_insert_with(|| {
                 coarse_node.push(key);
                 coarse_node.len() - 1
             });
             agg.push(a);
         }
-        let m_q = if depth <= rot_from { 2 } else { m_keep };
-        let (p0, coarse_b, coarse_agg) = tentative(&agg, coarse_node.len(), &b, M, m_q);
+        let (p, coarse_b, coarse_agg) = tentative(&agg, coarse_node.len(), &b, M);
         let nc = coarse_agg.len();
         if 4 * nc > 3 * lv.n {
             break;
         }
-        let mut p = if smooth_p > 0.0 { Csr::product_pattern(lv.mat(), p0.as_ref(), nc) } else { p0.clone() };
-        p.val = vec![0.0; p.col.len()];
-        let (pt, pt_map) = p.transpose_pattern(nc);
+        let (mut pt, pt_map) = p.transpose_pattern(nc);
+        for (&t, &v) in pt_map.iter().zip(&p.val) {
+            pt.val[t] = v;
+        }
         let ap = Csr::product_pattern(lv.mat(), p.as_ref(), nc);
         let ac = Csr::product_pattern(pt.as_ref(), ap.as_ref(), nc);
         let pairs: Vec<(usize, usize)> = (0..nc)
-            .flat_map(|r| ac.col[ac.ptr[r]..ac.ptr[r + 1]].iter().map(move |&c| (r, c as usize)))
+            .flat_map(|r| {
+                ac.col[ac.ptr[r]..ac.ptr[r + 1]]
+                    .iter()
+                    .map(move |&c| (r, c as usize))
+            })
             .collect();
         let coarse = Level::from_pairs(nc, &pairs)?;
         let coarse_t = pairs
             .iter()
             .map(|&(r, c)| coarse.slot(c, r).expect("Pᵀ A P is symmetric"))
             .collect();
-        lv.sa = Some(Box::new(Smoothed {
-            p0,
+        lv.rigid = Some(Box::new(Rigid {
             p,
             pt,
-            pt_map,
             ap,
             coarse_t,
             r: vec![0.0; lv.n],
             slot: vec![0; nc],
-            smooth: smooth_p,
         }));
         b = coarse_b;
         node = coarse_agg.iter().map(|&a| coarse_node[a]).collect();
@@ -570,6 +555,34 @@ impl Multigrid {
         positions: &[Position],
         omega: f64,
     ) -> Result<Multigrid, SolveError> {
+        Self::build(name, n, entries, positions, omega, false)
+    }
+
+    /// A solver for the vector system ∇·(2ηD) + ρ/Δt (u faces at positions of group 0, w
+    /// faces of group 1, square cells) whose coarse spaces carry the rigid motions: aggregates
+    /// of 2 × 2 grid nodes holding u and w together, each with three coarse unknowns (the two
+    /// translations and the rotation, orthonormalised on the aggregate), and a K-cycle
+    /// (Notay & Vassilevski 2008: on each coarse level one or two flexible-CG iterations
+    /// preconditioned by the cycle below) inside flexible CG. Its iterations grow much less
+    /// with the grid than [`Multigrid::new`]'s, but each costs more: docs/benchmarks.md
+    /// ("Viscous multigrid, h-independent"), which is why the continuum does not use it.
+    pub fn with_rigid_modes(
+        name: &str,
+        n: usize,
+        entries: &[(usize, usize)],
+        positions: &[Position],
+    ) -> Result<Multigrid, SolveError> {
+        Self::build(name, n, entries, positions, 1.0, true)
+    }
+
+    fn build(
+        name: &str,
+        n: usize,
+        entries: &[(usize, usize)],
+        positions: &[Position],
+        omega: f64,
+        rigid: bool,
+    ) -> Result<Multigrid, SolveError> {
         let setup = |m: String| SolveError::Setup(format!("{name}: {m}"));
         if !(1.0..2.0).contains(&omega) {
             return Err(setup(format!("over-correction {omega} outside [1, 2)")));
@@ -593,12 +606,16 @@ impl Multigrid {
             .map(|&(r, c)| (fine.slot(r, c).unwrap(), fine.slot(c, r).unwrap()))
             .collect();
         let mut levels = vec![fine];
-        let vector = positions.iter().any(|p| p.0 == 1);
-        if vector {
-            smoothed_hierarchy(&mut levels, positions).map_err(setup)?;
+        if rigid {
+            if positions.iter().any(|p| p.0 > 1) {
+                return Err(setup(
+                    "a vector system has groups 0 (u) and 1 (w) only".into(),
+                ));
+            }
+            rigid_hierarchy(&mut levels, positions).map_err(setup)?;
         }
         let mut pos = positions.to_vec();
-        while !vector && levels.last().unwrap().n > COARSEST {
+        while !rigid && levels.last().unwrap().n > COARSEST {
             let lv = levels.last_mut().unwrap();
             // Aggregates numbered in order of first appearance.
             let mut agg = Vec::with_capacity(lv.n);
@@ -639,9 +656,6 @@ impl Multigrid {
             pos = coarse_pos;
             levels.push(coarse);
         }
-        if std::env::var_os("GRAINLAB_MG_DEBUG").is_some() {
-            eprintln!("{name}: levels {:?} nnz {:?}", levels.iter().map(|l| l.n).collect::<Vec<_>>(), levels.iter().map(|l| l.val.len()).collect::<Vec<_>>());
-        }
         Ok(Multigrid {
             name: name.to_string(),
             levels,
@@ -649,8 +663,8 @@ impl Multigrid {
             slots,
             entry_rows: entries.iter().map(|&(r, _)| r).collect(),
             x: vec![0.0; n],
-            omega: if vector { std::env::var("GRAINLAB_SA_OMEGA").ok().and_then(|v| v.parse().ok()).unwrap_or(omega) } else { omega },
-            kcycle: vector && std::env::var("GRAINLAB_KCYCLE").is_ok_and(|v| v == "1"),
+            omega,
+            kcycle: rigid,
             work: std::array::from_fn(|_| vec![0.0; n]),
         })
     }
@@ -690,17 +704,9 @@ impl Multigrid {
         for l in 1..self.levels.len() {
             let (done, rest) = self.levels.split_at_mut(l);
             let (fine, coarse) = (&mut done[l - 1], &mut rest[0]);
-            if let Some(mut sa) = fine.sa.take() {
-                // The smoothing needs 1/diagonal of the fine level.
-                if let Some(r) = (0..fine.n).find(|&r| !(fine.val[fine.diag[r]] > 0.0)) {
-                    fine.sa = Some(sa);
-                    return Err(not_pd(format!("level {}: diagonal of row {r} is not positive", l - 1)));
-                }
-                for r in 0..fine.n {
-                    fine.inv_diag[r] = 1.0 / fine.val[fine.diag[r]];
-                }
-                sa.galerkin(fine, coarse);
-                fine.sa = Some(sa);
+            if let Some(mut rigid) = fine.rigid.take() {
+                rigid.galerkin(fine, coarse);
+                fine.rigid = Some(rigid);
                 continue;
             }
             coarse.val.iter_mut().for_each(|v| *v = 0.0);
@@ -753,7 +759,9 @@ impl Multigrid {
         levels[0].apply(c, v);
         let rho1 = dot(c, v);
         let alpha1 = dot(c, r) / rho1;
-        r.iter_mut().zip(v.iter()).for_each(|(r, v)| *r -= alpha1 * v);
+        r.iter_mut()
+            .zip(v.iter())
+            .for_each(|(r, v)| *r -= alpha1 * v);
         let lv = &mut levels[0];
         if !(rho1 > 0.0) || norm(r) <= 0.25 * norm_r {
             let a = if rho1 > 0.0 { alpha1 } else { 0.0 };
@@ -789,12 +797,10 @@ impl Multigrid {
             return;
         }
         lv.sweep(false);
-        match lv.sa.take() {
+        match lv.rigid.take() {
             Some(mut sa) => {
                 lv.apply(&lv.x, &mut sa.r);
-                sa.r.iter_mut()
-                    .zip(&lv.b)
-                    .for_each(|(r, b)| *r = b - *r);
+                sa.r.iter_mut().zip(&lv.b).for_each(|(r, b)| *r = b - *r);
                 let (pt, cb) = (&sa.pt, &mut rest[0].b);
                 for (a, cb) in cb.iter_mut().enumerate() {
                     *cb = (pt.ptr[a]..pt.ptr[a + 1])
@@ -810,7 +816,7 @@ impl Multigrid {
                         .sum();
                     *x += omega * v;
                 }
-                lv.sa = Some(sa);
+                lv.rigid = Some(sa);
             }
             None => {
                 lv.restrict_residual(&mut rest[0].b);
