@@ -273,14 +273,15 @@ impl Csr {
         }
         let t = Csr::from_rows(&rows);
         let mut next = t.ptr[..ncols].to_vec();
-        let mut map = vec![0; self.col.len()];
-        for r in 0..self.rows() {
-            for j in self.ptr[r]..self.ptr[r + 1] {
-                let c = self.col[j] as usize;
-                map[j] = next[c];
-                next[c] += 1;
-            }
-        }
+        // Rows in order: the values in the order of `col`.
+        let map = self
+            .col
+            .iter()
+            .map(|&c| {
+                next[c as usize] += 1;
+                next[c as usize] - 1
+            })
+            .collect();
         (t, map)
     }
 }
@@ -763,7 +764,7 @@ impl Multigrid {
             .zip(v.iter())
             .for_each(|(r, v)| *r -= alpha1 * v);
         let lv = &mut levels[0];
-        if !(rho1 > 0.0) || norm(r) <= 0.25 * norm_r {
+        if rho1.is_nan() || rho1 <= 0.0 || norm(r) <= 0.25 * norm_r {
             let a = if rho1 > 0.0 { alpha1 } else { 0.0 };
             lv.x.iter_mut().zip(c.iter()).for_each(|(x, c)| *x = a * c);
             lv.kwork = k;
