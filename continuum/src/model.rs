@@ -319,11 +319,12 @@ impl Model {
             }));
         }
         // properties
-        match (self.config.extrapolate, &self.previous) {
-            (Some(theta), Some(prev)) => {
-                let r = theta * (dt / prev.dt).min(2.0);
-                let (v0, p0) = (prev.vel.clone(), prev.p.clone());
-                self.blended_properties(&v0, &p0, 1.0 + r);
+        // uⁿ⁻¹, pⁿ⁻¹ (extrapolated scheme), whose buffers then take uⁿ, pⁿ
+        let prev = self.previous.take();
+        match (self.config.extrapolate, &prev) {
+            (Some(theta), Some(pr)) => {
+                let r = theta * (dt / pr.dt).min(2.0);
+                self.blended_properties(&pr.vel, &pr.p, 1.0 + r);
             }
             _ => self.update_properties(),
         }
@@ -357,10 +358,18 @@ impl Model {
         }
         let old = old.map(|(v, p)| {
             if self.config.extrapolate.is_some() {
-                self.previous = Some(Previous {
-                    vel: v.clone(),
-                    p,
-                    dt,
+                self.previous = Some(match prev {
+                    Some(mut pr) => {
+                        pr.vel.clone_from(&v);
+                        pr.p = p;
+                        pr.dt = dt;
+                        pr
+                    }
+                    None => Previous {
+                        vel: v.clone(),
+                        p,
+                        dt,
+                    },
                 });
             }
             v
