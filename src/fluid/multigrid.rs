@@ -171,6 +171,22 @@ impl Level {
         self.x[r] += acc * self.inv_diag[r];
     }
 
+    /// The forward Gauss–Seidel sweep from x = 0, which every cycle starts with: the
+    /// columns right of the diagonal (and the diagonal) still multiply zeros, so only the
+    /// strict lower triangle is visited, x_r = (b_r − Σ_{c<r} a_rc x_c)/a_rr. The sum is that
+    /// of [`Level::relax`] without its exact zero terms, so the result is the same bit for
+    /// bit, at about half the work.
+    fn sweep_from_zero(&mut self) {
+        for r in 0..self.n {
+            let (s, d) = (self.row_ptr[r], self.diag[r]);
+            let mut acc = self.b[r];
+            for (&c, &v) in self.col[s..d].iter().zip(&self.val[s..d]) {
+                acc -= v * self.x[c as usize];
+            }
+            self.x[r] = acc * self.inv_diag[r];
+        }
+    }
+
     /// One Gauss–Seidel sweep over the rows, in order or (`backward`) in reverse.
     fn sweep(&mut self, backward: bool) {
         if backward {
@@ -543,6 +559,9 @@ pub struct Multigrid {
     kcycle: bool,
     /// CG work: residual, preconditioned residual, direction, A times it.
     work: [Vec<f64>; 5],
+    /// The values of the last successful [`Multigrid::factor`], to recognise a matrix that
+    /// has not changed.
+    given: Vec<f64>,
 }
 
 impl Multigrid {
@@ -667,6 +686,7 @@ impl Multigrid {
             omega,
             kcycle: rigid,
             work: std::array::from_fn(|_| vec![0.0; n]),
+            given: Vec::new(),
         })
     }
 
@@ -686,10 +706,17 @@ impl Multigrid {
     }
 
     /// Takes the matrix whose values are `values` (in the order of the entries given to
-    /// [`Multigrid::new`]) and builds its coarse levels.
+    /// [`Multigrid::new`]) and builds its coarse levels. The same values as the last
+    /// successful call (bit for bit: the pressure matrix of a step that is re-solved with new
+    /// viscosities, which depends on ρ and Δt only) keep the hierarchy already built, which
+    /// is what building it again would give.
     pub fn factor(&mut self, values: &[f64]) -> Result<(), SolveError> {
         check_values(&self.name, values, &self.entry_rows)?;
+        if self.coarse.is_some() && bitwise_equal(&self.given, values) {
+            return Ok(());
+        }
         self.coarse = None;
+        self.given.clear();
         let fine = &mut self.levels[0];
         fine.val.iter_mut().for_each(|v| *v = 0.0);
         for (&(a, b), &v) in self.slots.iter().zip(values) {
@@ -732,6 +759,7 @@ impl Multigrid {
             Dense::factor(last)
                 .ok_or_else(|| not_pd(format!("coarsest level ({} unknowns)", last.n)))?,
         );
+        self.given.extend_from_slice(values);
         Ok(())
     }
 
@@ -797,7 +825,7 @@ impl Multigrid {
             coarse.solve(&lv.b, &mut lv.x);
             return;
         }
-        lv.sweep(false);
+        lv.sweep_from_zero();
         match lv.rigid.take() {
             Some(mut sa) => {
                 lv.apply(&lv.x, &mut sa.r);
@@ -982,6 +1010,11 @@ impl Multigrid {
     pub fn apply(&self, x: &[f64], y: &mut [f64]) {
         self.levels[0].apply(x, y);
     }
+}
+
+/// Whether `a` and `b` hold the same bits (so −0 ≠ 0 and NaN = NaN: "nothing changed").
+fn bitwise_equal(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {

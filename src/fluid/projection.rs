@@ -236,6 +236,20 @@ impl Projection {
         vel: &mut Velocity,
         dp: &mut [f64],
     ) -> Result<ProjectionInfo, SolveError> {
+        self.solve_from(params, input, vel, dp, None)
+    }
+
+    /// [`Projection::solve`] with multigrid's CG started from `start` instead of δp = 0 (the
+    /// direct solve ignores it): the re-solve of a step ([`super::Fluid::restep`]) starts
+    /// from the last solve's δp.
+    pub fn solve_from(
+        &mut self,
+        params: &ProjectionParams,
+        input: &ProjectionInput,
+        vel: &mut Velocity,
+        dp: &mut [f64],
+        start: Option<&[f64]>,
+    ) -> Result<ProjectionInfo, SolveError> {
         let g = self.grid;
         let dt = params.dt;
         if !(dt.is_finite() && dt > 0.0) {
@@ -259,7 +273,7 @@ impl Projection {
                 dp[c] = area * (target(c) - vel.divergence(&g, i, k));
             }
         }
-        let solve = self.solver.solve(dp, None, &params.solver)?;
+        let solve = self.solver.solve(dp, start, &params.solver)?;
         self.correct(dt, input, vel, dp);
         // The residual of the mixture: the fluid's flux plus the partner's answer.
         let mixture = input.partner.map(|q| {

@@ -122,6 +122,10 @@ pub struct Fluid {
     pub p: Vec<f64>,
     viscous: Viscous,
     projection: Projection,
+    /// u** of the last step, the viscous stage's starting guess in [`Fluid::restep`].
+    last_star: Option<Velocity>,
+    /// δp of the last step, the projection's starting guess in [`Fluid::restep`].
+    last_dp: Option<Vec<f64>>,
 }
 
 impl Fluid {
@@ -143,6 +147,8 @@ impl Fluid {
             p: vec![0.0; grid.len()],
             viscous: Viscous::with_method(grid, bc, method)?,
             projection: Projection::with_method(grid, bc, method)?,
+            last_star: None,
+            last_dp: None,
         })
     }
 
@@ -204,6 +210,30 @@ impl Fluid {
         params: &StepParams,
         props: &Properties,
     ) -> Result<StepInfo, SolveError> {
+        self.advance(params, props, false)
+    }
+
+    /// [`Fluid::step`] again, for a caller that has put the velocity and pressure back to
+    /// those the last step started from and changed the properties a little (the Picard
+    /// re-solve of the continuum): multigrid's CG starts from the last step's u** (viscous
+    /// stage) and δp (projection) instead of u* and 0. The residual checks are those of
+    /// [`Fluid::step`]; the direct solver ignores the starting points, so with it the result
+    /// is that of [`Fluid::step`] bit for bit. Without a last step it is [`Fluid::step`].
+    pub fn restep(
+        &mut self,
+        params: &StepParams,
+        props: &Properties,
+    ) -> Result<StepInfo, SolveError> {
+        self.advance(params, props, true)
+    }
+
+    /// The stages of one step; `warm`: from the last step's u** and δp ([`Fluid::restep`]).
+    fn advance(
+        &mut self,
+        params: &StepParams,
+        props: &Properties,
+        warm: bool,
+    ) -> Result<StepInfo, SolveError> {
         let dt = params.dt;
         let (rho_u, rho_w) = face_densities(&self.grid, &self.bc, props.rho);
         // advection
@@ -240,7 +270,8 @@ impl Fluid {
                 (ru, rw)
             }
         };
-        let viscous = self.viscous.solve(
+        let star_start = self.last_star.take();
+        let viscous = self.viscous.solve_from(
             &ViscousParams {
                 dt,
                 solver: params.viscous,
@@ -254,10 +285,14 @@ impl Fluid {
                 blocked: props.blocked,
             },
             &mut v,
+            star_start.as_ref().filter(|_| warm),
         )?;
+        let mut star = star_start.unwrap_or_else(|| v.clone());
+        star.clone_from(&v);
         // projection
+        let dp_start = self.last_dp.take();
         let mut dp = vec![0.0; self.grid.len()];
-        let projection = self.projection.solve(
+        let projection = self.projection.solve_from(
             &ProjectionParams {
                 dt,
                 solver: params.projection,
@@ -271,9 +306,13 @@ impl Fluid {
             },
             &mut v,
             &mut dp,
+            dp_start.as_deref().filter(|_| warm),
         )?;
         self.p.iter_mut().zip(&dp).for_each(|(p, d)| *p += d);
         self.vel = v;
+        let mut dp_last = dp_start.unwrap_or_default();
+        dp_last.clone_from(&dp);
+        (self.last_star, self.last_dp) = (Some(star), Some(dp_last));
         Ok(StepInfo {
             viscous,
             projection,

@@ -440,6 +440,20 @@ impl Viscous {
         input: &ViscousInput,
         vel: &mut Velocity,
     ) -> Result<ViscousInfo, SolveError> {
+        self.solve_from(params, input, vel, None)
+    }
+
+    /// [`Viscous::solve`] with multigrid's CG started from `start` instead of u* (the
+    /// direct solve ignores it): a re-solve of the same step with slightly different
+    /// viscosities ([`super::Fluid::restep`]) starts from the last solve's u**, which is
+    /// already close to the answer, and needs fewer iterations to the same residual check.
+    pub fn solve_from(
+        &mut self,
+        params: &ViscousParams,
+        input: &ViscousInput,
+        vel: &mut Velocity,
+        start: Option<&Velocity>,
+    ) -> Result<ViscousInfo, SolveError> {
         let g = self.grid;
         if !(params.dt.is_finite() && params.dt > 0.0) {
             return Err(SolveError::Setup(format!(
@@ -465,14 +479,15 @@ impl Viscous {
         self.values = values;
         let mut guess = vec![0.0; self.n];
         if matches!(self.solver, LinearSolver::Multigrid(_)) {
+            let from = start.unwrap_or(vel);
             for (f, &id) in self.u_id.iter().enumerate() {
                 if id != NONE {
-                    guess[id] = vel.u[f];
+                    guess[id] = from.u[f];
                 }
             }
             for (f, &id) in self.w_id.iter().enumerate() {
                 if id != NONE {
-                    guess[id] = vel.w[f];
+                    guess[id] = from.w[f];
                 }
             }
         }
