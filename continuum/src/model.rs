@@ -350,9 +350,10 @@ impl Model {
                 self.fluid.vel.clone_from(v0);
                 self.fluid.p.clone_from(p0);
                 let props = fluid_properties(&self.props, &self.setup, self.gate_open);
+                // both solves start from the last pass's answers (the same residual checks)
                 info = self
                     .fluid
-                    .step(&params, &props)
+                    .restep(&params, &props)
                     .map_err(|e| Error::solver(self.time, self.steps, e))?;
             }
         }
