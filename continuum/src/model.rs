@@ -59,6 +59,9 @@ pub struct Config {
     pub sharpness: f64,
     /// Advective Courant number.
     pub cfl: f64,
+    /// The Courant step from the faces next to a cell holding grains only
+    /// ([`grain_cfl_time_step`]), the fluid's advection sub-cycled at `cfl`.
+    pub cfl_from_grains: bool,
     /// Largest time step (s).
     pub max_dt: f64,
     /// Re-solves of the fluid step with re-evaluated properties (none: `euler`).
@@ -140,6 +143,44 @@ pub struct StepReport {
     pub pore: Option<PoreInfo>,
 }
 
+/// A face is a grain face when a cell beside it holds at least this grain fraction
+/// ([`grain_cfl_time_step`]): the THINC profile's tail (c ≈ 1e-6 a few cells out) does not
+/// count, the interface cells do.
+pub const GRAIN_FACE_FRACTION: f64 = 0.5;
+
+/// The Courant step Δt = cfl / (max|u|/dx + max|w|/dz) over the faces beside a cell with
+/// c ≥ [`GRAIN_FACE_FRACTION`] (periodic neighbours wrap): the grains' step, not the ambient
+/// air's, which late in a collapse still circulates at ten times the creeping deposit's speed
+/// (collapse_dry_small at 0.9 s: 0.2 m/s against 0.018 m/s) and would otherwise set the step.
+/// Infinite without a grain face.
+pub fn grain_cfl_time_step(grid: &Grid2, c: &[f64], vel: &fluid::Velocity, cfl: f64) -> f64 {
+    let (nx, nz) = (grid.nx, grid.nz);
+    let grains = |i: usize, k: usize| c[grid.idx(i % nx, k)] >= GRAIN_FACE_FRACTION;
+    let (mut um, mut wm) = (0.0_f64, 0.0_f64);
+    for k in 0..nz {
+        for i in 0..=nx {
+            let beside = (i > 0 && grains(i - 1, k)) || grains(i, k);
+            if beside {
+                um = um.max(vel.u[grid.idx_at(Location::FaceX, i, k)].abs());
+            }
+        }
+    }
+    for k in 0..=nz {
+        for i in 0..nx {
+            let beside = (k > 0 && grains(i, k - 1)) || (k < nz && grains(i, k));
+            if beside {
+                wm = wm.max(vel.w[grid.idx_at(Location::FaceZ, i, k)].abs());
+            }
+        }
+    }
+    let rate = um / grid.dx + wm / grid.dz;
+    if rate == 0.0 {
+        f64::INFINITY
+    } else {
+        cfl / rate
+    }
+}
+
 /// The fluid solver's view of the properties (the gate blocks its faces while closed).
 fn fluid_properties<'a>(
     props: &'a Properties,
@@ -205,8 +246,11 @@ impl Model {
     }
 
     fn build(setup: Setup, config: Config, two: Option<TwoFluid>) -> Result<Model> {
-        let fluid = Fluid::with_method(&setup.grid, &setup.bc, config.method)
+        let mut fluid = Fluid::with_method(&setup.grid, &setup.bc, config.method)
             .map_err(|e| Error::solver(0.0, 0, e))?;
+        if config.cfl_from_grains {
+            fluid.sub_cycle_advection(Some(config.cfl));
+        }
         let mut m = Model {
             two,
             props: Properties::new(&setup.grid),
@@ -276,7 +320,11 @@ impl Model {
     /// A step set by the flow [`COLLAPSED_STEP`] times shorter than `max_dt` stops the run
     /// ([`Model::step`]).
     pub fn time_step(&self, limit: f64) -> f64 {
-        let cfl = fluid::cfl_time_step(&self.setup.grid, &self.fluid.vel, self.config.cfl);
+        let cfl = if self.config.cfl_from_grains {
+            grain_cfl_time_step(&self.setup.grid, &self.c, &self.fluid.vel, self.config.cfl)
+        } else {
+            fluid::cfl_time_step(&self.setup.grid, &self.fluid.vel, self.config.cfl)
+        };
         let grains = self.two.as_ref().map_or(f64::INFINITY, |t| {
             fluid::cfl_time_step(&self.setup.grid, &t.state.grains, self.config.cfl)
         });

@@ -6,6 +6,9 @@
 //! [continuum]
 //! resolution = 16                 # cells per column length L0 (or grid_spacing = 2.5e-3, m)
 //! cfl = 0.4                       # advective Courant number (Σ |u| Δt / h)
+//! # whose velocity sets the Courant step: "mixture" (every face) | "grains" (the faces next
+//! # to a cell holding grains; the ambient fluid's momentum advection is then sub-cycled)
+//! cfl_velocity = "grains"
 //! max_dt = 2e-4                   # s; default 0.1 dx / sqrt(g H0)
 //! # time scheme: "euler" (properties from uⁿ: the results before issue 14, bit for bit) |
 //! # "picard" (after the step, the properties (μ(I) viscosity, wall slip, density) are
@@ -57,6 +60,9 @@ pub struct Continuum {
     pub grid_spacing: Option<f64>,
     /// Advective Courant number Δt (max|u|/dx + max|w|/dz) (default 0.4, at most 0.5).
     pub cfl: Option<f64>,
+    /// Whose velocity the Courant step is taken from (default `mixture`).
+    #[serde(default)]
+    pub cfl_velocity: CflVelocity,
     /// Largest time step (s); default 0.1 dx / sqrt(g H0).
     pub max_dt: Option<f64>,
     /// How the properties of a step are evaluated (`euler`, `picard`).
@@ -95,6 +101,18 @@ pub struct Continuum {
     /// Linear-solver tolerances.
     #[serde(default)]
     pub solver: SolverSpec,
+}
+
+/// Whose velocity sets the continuum's Courant step (`[continuum] cfl_velocity`).
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum CflVelocity {
+    /// Every face's (the results before issue 14, bit for bit).
+    #[default]
+    Mixture,
+    /// The faces next to a cell holding grains only: the ambient fluid's own momentum
+    /// advection is sub-cycled at the Courant number instead of setting the step.
+    Grains,
 }
 
 /// The phases of the continuum (`[continuum] phases = { model = "..." }`).
@@ -298,6 +316,12 @@ impl Continuum {
     /// Courant number.
     pub fn cfl(&self) -> f64 {
         self.cfl.unwrap_or(Self::DEFAULT_CFL)
+    }
+
+    /// Whether the Courant step is taken from the grains' faces only (`cfl_velocity =
+    /// "grains"`).
+    pub fn cfl_from_grains(&self) -> bool {
+        self.cfl_velocity == CflVelocity::Grains
     }
 
     /// `cfl` past [`Continuum::MAX_CFL`], if it is: refused unless the case's bounds are

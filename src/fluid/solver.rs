@@ -17,13 +17,17 @@
 //! pressure answers a divergence target through the drag resistance (Darcy) rather than
 //! through the fluid's inertia. The drag's other part (K times the velocity it pulls toward)
 //! is the caller's to put in the explicit `source`.
-use super::advection::{acceleration, advection, Forces};
+use super::advection::{acceleration, advection, cfl_time_step, Forces};
 use super::boundary::{Blocked, Boundaries, Slip};
 use super::projection::{Partner, Projection, ProjectionInfo, ProjectionInput, ProjectionParams};
 use super::sparse::{SolveError, SolverMethod, SolverParams};
 use super::viscous::{Viscous, ViscousInfo, ViscousInput, ViscousParams};
 use super::{face_densities, Velocity};
 use crate::grid::{Grid2, Location};
+
+/// Most advection sub-steps of one step ([`Fluid::sub_cycle_advection`]): a velocity that
+/// would need more has run away, and the caller's finiteness checks will say so.
+pub const MAX_ADVECTION_SUBSTEPS: usize = 1000;
 
 /// The material properties and sources of one step (the `properties` stage's output).
 #[derive(Debug, Clone, Copy)]
@@ -126,6 +130,9 @@ pub struct Fluid {
     last_star: Option<Velocity>,
     /// δp of the last step, the projection's starting guess in [`Fluid::restep`].
     last_dp: Option<Vec<f64>>,
+    /// Largest Courant number of one advection sub-step ([`Fluid::sub_cycle_advection`]);
+    /// `None`: one advection of the whole step.
+    advection_courant: Option<f64>,
 }
 
 impl Fluid {
@@ -149,7 +156,31 @@ impl Fluid {
             projection: Projection::with_method(grid, bc, method)?,
             last_star: None,
             last_dp: None,
+            advection_courant: None,
         })
+    }
+
+    /// Sub-cycles the `advection` stage: u* = uⁿ − Δt (uⁿ·∇)uⁿ becomes m explicit sub-steps
+    /// of Δt/m, m = ⌈Δt / Δt_C⌉ with Δt_C = `courant` / (max|u|/dx + max|w|/dz) of uⁿ, so
+    /// that each stays stable when the caller's step is not limited by every face's
+    /// velocity (the continuum's step taken from the grains, the ambient air faster). The
+    /// other stages are implicit or incremental and take the whole step. `None` (the
+    /// default): one advection of Δt, whatever its Courant number.
+    pub fn sub_cycle_advection(&mut self, courant: Option<f64>) {
+        self.advection_courant = courant;
+    }
+
+    /// The number of advection sub-steps of a step `dt` ([`Fluid::sub_cycle_advection`]).
+    fn advection_substeps(&self, dt: f64) -> usize {
+        let Some(courant) = self.advection_courant else {
+            return 1;
+        };
+        let limit = cfl_time_step(&self.grid, &self.vel, courant);
+        if limit.is_finite() && limit > 0.0 {
+            ((dt / limit).ceil() as usize).clamp(1, MAX_ADVECTION_SUBSTEPS)
+        } else {
+            1
+        }
     }
 
     /// Where row `row` of the system `system` ("projection" or "viscous", as a [`SolveError`]
@@ -238,7 +269,13 @@ impl Fluid {
         let (rho_u, rho_w) = face_densities(&self.grid, &self.bc, props.rho);
         // advection
         let mut v = if params.advect {
-            advection(&self.grid, &self.bc, &self.vel, dt)
+            let m = self.advection_substeps(dt);
+            let sub = dt / m as f64;
+            let mut v = advection(&self.grid, &self.bc, &self.vel, sub);
+            for _ in 1..m {
+                v = advection(&self.grid, &self.bc, &v, sub);
+            }
+            v
         } else {
             self.vel.clone()
         };
