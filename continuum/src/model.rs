@@ -96,6 +96,8 @@ pub struct Picard {
     pub iterations: usize,
     /// Time level θ ∈ (0, 1] of the re-evaluated properties.
     pub level: f64,
+    /// Relative residual of the solves of every pass but the last (`None`: the solver's).
+    pub predictor: Option<f64>,
 }
 
 /// A geometric ramp of the time step: step n (from 0) is at most start · growthⁿ.
@@ -251,6 +253,9 @@ impl Model {
         if config.cfl_from_grains {
             fluid.sub_cycle_advection(Some(config.cfl));
         }
+        // picard: every solve starts from the last one's answer (the re-solve from the first
+        // pass's, the first pass from the last step's corrections)
+        fluid.predict_starts(config.picard.iterations > 0);
         let mut m = Model {
             two,
             props: Properties::new(&setup.grid),
@@ -385,15 +390,35 @@ impl Model {
         };
         let props = fluid_properties(&self.props, &self.setup, self.gate_open);
         let picard = self.config.picard;
+        // the passes before the last only give the velocity of the re-evaluated properties
+        let predictor = match picard.predictor {
+            Some(tolerance) if picard.iterations > 0 => {
+                let solver = SolverParams {
+                    tolerance,
+                    ..self.config.solver
+                };
+                StepParams {
+                    viscous: solver,
+                    projection: solver,
+                    ..params
+                }
+            }
+            _ => params,
+        };
         let old =
             (self.two.is_some() || picard.iterations > 0 || self.config.extrapolate.is_some())
                 .then(|| (self.fluid.vel.clone(), self.fluid.p.clone()));
         let mut info = self
             .fluid
-            .step(&params, &props)
+            .step(&predictor, &props)
             .map_err(|e| Error::solver(self.time, self.steps, e))?;
         if let (Some((v0, p0)), true) = (&old, picard.iterations > 0) {
-            for _ in 0..picard.iterations {
+            for pass in 1..=picard.iterations {
+                let params = if pass == picard.iterations {
+                    params
+                } else {
+                    predictor
+                };
                 self.blended_properties(v0, p0, picard.level);
                 self.fluid.vel.clone_from(v0);
                 self.fluid.p.clone_from(p0);

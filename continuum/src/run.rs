@@ -111,7 +111,12 @@ pub fn config(case: &Case, grid: &Grid2) -> Result<Config> {
         max_dt: spec.max_dt.unwrap_or(reference_dt),
         picard: {
             let (iterations, level) = spec.time_scheme.picard();
-            Picard { iterations, level }
+            let predictor = spec.time_scheme.predictor_tolerance();
+            Picard {
+                iterations,
+                level,
+                predictor,
+            }
         },
         extrapolate: spec.time_scheme.extrapolation(),
         ramp: spec.dt_ramp.as_ref().map(|r| Ramp {

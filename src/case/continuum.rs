@@ -15,7 +15,8 @@
 //! # re-evaluated at u = (1 − level) uⁿ + level uⁿ⁺¹ and the fluid step is re-solved,
 //! # `iterations` times; level 1 is the viscosity at the new time level, 0.5 the midpoint)
 //! # | "extrapolated" (the properties once, at u = uⁿ + level (Δtₙ/Δtₙ₋₁)(uⁿ − uⁿ⁻¹))
-//! time_scheme = { model = "picard", iterations = 1, level = 1.0 }
+//! # picard's passes before the last solved to predictor_tolerance (default: the solver's)
+//! time_scheme = { model = "picard", iterations = 1, level = 1.0, predictor_tolerance = 1e-3 }
 //! # Δt ramp: the n-th step at most start · growthⁿ (s), so the first steps from rest are
 //! # short whatever the Courant and max_dt limits; start default 0.01 dx / sqrt(g H0)
 //! dt_ramp = { start = 2e-5, growth = 1.1 }
@@ -161,6 +162,10 @@ pub enum TimeScheme {
         iterations: Option<usize>,
         /// Time level of the re-evaluated properties, in (0, 1] (default 1).
         level: Option<f64>,
+        /// Relative residual of the linear solves of every pass but the last, in (0, 1)
+        /// (default: the solver's tolerance). Those passes only give the velocity the
+        /// properties are re-evaluated at, and the last pass starts from their answers.
+        predictor_tolerance: Option<f64>,
     },
     /// One fluid step with the properties evaluated at the velocity and pressure
     /// extrapolated from the last two steps to the time level tⁿ + level Δt:
@@ -196,10 +201,24 @@ impl TimeScheme {
     pub fn picard(&self) -> (usize, f64) {
         match *self {
             TimeScheme::Euler {} | TimeScheme::Extrapolated { .. } => (0, 0.0),
-            TimeScheme::Picard { iterations, level } => (
+            TimeScheme::Picard {
+                iterations, level, ..
+            } => (
                 iterations.unwrap_or(Self::DEFAULT_ITERATIONS),
                 level.unwrap_or(Self::DEFAULT_LEVEL),
             ),
+        }
+    }
+
+    /// The tolerance of `picard`'s passes before the last; `None`: the solver's, or not
+    /// `picard`.
+    pub fn predictor_tolerance(&self) -> Option<f64> {
+        match *self {
+            TimeScheme::Picard {
+                predictor_tolerance,
+                ..
+            } => predictor_tolerance,
+            _ => None,
         }
     }
 
@@ -217,8 +236,17 @@ impl TimeScheme {
         if let TimeScheme::Picard {
             iterations,
             level: l,
+            predictor_tolerance,
         } = *self
         {
+            if let Some(t) = predictor_tolerance {
+                if !(t > 0.0 && t < 1.0) {
+                    return Err(Error::value(
+                        "continuum.time_scheme.predictor_tolerance",
+                        format!("= {t} must lie in (0, 1)"),
+                    ));
+                }
+            }
             if let Some(n) = iterations {
                 if !(1..=10).contains(&n) {
                     return Err(Error::value(

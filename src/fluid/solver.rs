@@ -92,6 +92,30 @@ impl<'a> Properties<'a> {
     }
 }
 
+/// What a step leaves for the next solves' starting guesses ([`Fluid::restep`],
+/// [`Fluid::predict_starts`]).
+#[derive(Debug, Clone)]
+struct Memory {
+    /// Its Δt (s).
+    dt: f64,
+    /// uⁿ it started from, and its advection of it.
+    from: Velocity,
+    advected: Velocity,
+    /// u* (the viscous stage's input) and u** (its answer).
+    star: Velocity,
+    solved: Velocity,
+    /// The pressure increment δp (Pa).
+    dp: Vec<f64>,
+}
+
+/// Whether `a` and `b` hold the same bits.
+fn bitwise_equal(a: &Velocity, b: &Velocity) -> bool {
+    let same = |x: &[f64], y: &[f64]| {
+        x.len() == y.len() && x.iter().zip(y).all(|(x, y)| x.to_bits() == y.to_bits())
+    };
+    same(&a.u, &b.u) && same(&a.w, &b.w)
+}
+
 /// Parameters of one step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepParams {
@@ -126,10 +150,11 @@ pub struct Fluid {
     pub p: Vec<f64>,
     viscous: Viscous,
     projection: Projection,
-    /// u** of the last step, the viscous stage's starting guess in [`Fluid::restep`].
-    last_star: Option<Velocity>,
-    /// δp of the last step, the projection's starting guess in [`Fluid::restep`].
-    last_dp: Option<Vec<f64>>,
+    /// What the last step leaves for the starting guesses of the next solves.
+    last: Option<Box<Memory>>,
+    /// Whether a step's solves start from the last step's corrections
+    /// ([`Fluid::predict_starts`]).
+    predict: bool,
     /// Largest Courant number of one advection sub-step ([`Fluid::sub_cycle_advection`]);
     /// `None`: one advection of the whole step.
     advection_courant: Option<f64>,
@@ -154,8 +179,8 @@ impl Fluid {
             p: vec![0.0; grid.len()],
             viscous: Viscous::with_method(grid, bc, method)?,
             projection: Projection::with_method(grid, bc, method)?,
-            last_star: None,
-            last_dp: None,
+            last: None,
+            predict: false,
             advection_courant: None,
         })
     }
@@ -168,6 +193,17 @@ impl Fluid {
     /// default): one advection of Δt, whatever its Courant number.
     pub fn sub_cycle_advection(&mut self, courant: Option<f64>) {
         self.advection_courant = courant;
+    }
+
+    /// Starts the solves of every [`Fluid::step`] (not only [`Fluid::restep`]) from the last
+    /// step's corrections instead of from u* and δp = 0 (multigrid only; the direct solve
+    /// ignores starting points): the viscous CG from u* + r (u**ₗ − u*ₗ), the projection's
+    /// from r δpₗ, r = Δt/Δtₗ. In a flow that changes little from step to step the viscous
+    /// correction and the pressure increment are nearly proportional to the step, so these
+    /// are closer to the answers than u* and 0; the residual checks are unchanged. Off by
+    /// default.
+    pub fn predict_starts(&mut self, on: bool) {
+        self.predict = on;
     }
 
     /// The number of advection sub-steps of a step `dt` ([`Fluid::sub_cycle_advection`]).
@@ -267,18 +303,23 @@ impl Fluid {
     ) -> Result<StepInfo, SolveError> {
         let dt = params.dt;
         let (rho_u, rho_w) = face_densities(&self.grid, &self.bc, props.rho);
-        // advection
-        let mut v = if params.advect {
-            let m = self.advection_substeps(dt);
-            let sub = dt / m as f64;
-            let mut v = advection(&self.grid, &self.bc, &self.vel, sub);
-            for _ in 1..m {
-                v = advection(&self.grid, &self.bc, &v, sub);
+        let last = self.last.take();
+        // advection (a re-solve from the same uⁿ and Δt reuses the last step's)
+        let same_start = |m: &Memory| m.dt == dt && bitwise_equal(&m.from, &self.vel);
+        let mut v = match last.as_deref() {
+            Some(m) if warm && params.advect && same_start(m) => m.advected.clone(),
+            _ if params.advect => {
+                let m = self.advection_substeps(dt);
+                let sub = dt / m as f64;
+                let mut v = advection(&self.grid, &self.bc, &self.vel, sub);
+                for _ in 1..m {
+                    v = advection(&self.grid, &self.bc, &v, sub);
+                }
+                v
             }
-            v
-        } else {
-            self.vel.clone()
+            _ => self.vel.clone(),
         };
+        let advected = v.clone();
         // acceleration
         acceleration(
             &self.grid,
@@ -307,7 +348,25 @@ impl Fluid {
                 (ru, rw)
             }
         };
-        let star_start = self.last_star.take();
+        // the starting guesses: the last pass's answers (re-solve), u* + r (u**ₗ − u*ₗ) and
+        // r δpₗ (predicted), or u* and 0
+        let (vel_start, dp_start) = match last.as_deref() {
+            Some(m) if warm => (Some(m.solved.clone()), Some(m.dp.clone())),
+            Some(m) if self.predict => {
+                let r = dt / m.dt;
+                let mut start = v.clone();
+                let add = |s: &mut [f64], a: &[f64], b: &[f64]| {
+                    s.iter_mut()
+                        .zip(a.iter().zip(b))
+                        .for_each(|(s, (a, b))| *s += r * (a - b));
+                };
+                add(&mut start.u, &m.solved.u, &m.star.u);
+                add(&mut start.w, &m.solved.w, &m.star.w);
+                (Some(start), Some(m.dp.iter().map(|d| r * d).collect()))
+            }
+            _ => (None, None),
+        };
+        let star = v.clone();
         let viscous = self.viscous.solve_from(
             &ViscousParams {
                 dt,
@@ -322,12 +381,10 @@ impl Fluid {
                 blocked: props.blocked,
             },
             &mut v,
-            star_start.as_ref().filter(|_| warm),
+            vel_start.as_ref(),
         )?;
-        let mut star = star_start.unwrap_or_else(|| v.clone());
-        star.clone_from(&v);
+        let solved = v.clone();
         // projection
-        let dp_start = self.last_dp.take();
         let mut dp = vec![0.0; self.grid.len()];
         let projection = self.projection.solve_from(
             &ProjectionParams {
@@ -343,13 +400,18 @@ impl Fluid {
             },
             &mut v,
             &mut dp,
-            dp_start.as_deref().filter(|_| warm),
+            dp_start.as_deref(),
         )?;
         self.p.iter_mut().zip(&dp).for_each(|(p, d)| *p += d);
-        self.vel = v;
-        let mut dp_last = dp_start.unwrap_or_default();
-        dp_last.clone_from(&dp);
-        (self.last_star, self.last_dp) = (Some(star), Some(dp_last));
+        let from = std::mem::replace(&mut self.vel, v);
+        self.last = Some(Box::new(Memory {
+            dt,
+            from,
+            advected,
+            star,
+            solved,
+            dp,
+        }));
         Ok(StepInfo {
             viscous,
             projection,
