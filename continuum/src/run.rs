@@ -379,6 +379,18 @@ fn save_model(m: &Model, ck: &mut Checkpoint) {
         ck.put_f64s("previous_p", prev.p.clone());
         ck.put_f64("previous_dt", prev.dt);
     }
+    // picard's starting guesses (Fluid::predict_starts), so a resumed run solves as the
+    // uninterrupted one
+    if let (Some((dt, star, solved, dp)), true) =
+        (m.fluid.corrections(), m.config.picard.iterations > 0)
+    {
+        ck.put_f64("start_dt", dt);
+        ck.put_f64s("start_star_u", star.u.clone());
+        ck.put_f64s("start_star_w", star.w.clone());
+        ck.put_f64s("start_solved_u", solved.u.clone());
+        ck.put_f64s("start_solved_w", solved.w.clone());
+        ck.put_f64s("start_dp", dp.to_vec());
+    }
     ck.put_f64("model_time", m.time);
     ck.put_u64("model_steps", m.steps);
 }
@@ -430,6 +442,20 @@ fn restore_model(m: &mut Model, ck: &Checkpoint) -> Result<()> {
             p: ck.f64s_of_len("previous_p", np)?.to_vec(),
             dt: ck.f64("previous_dt")?,
         });
+    }
+    if m.config.picard.iterations > 0 && m.steps > 0 {
+        let (nu, nw, np) = (m.fluid.vel.u.len(), m.fluid.vel.w.len(), m.fluid.p.len());
+        let vel = |u: &str, w: &str| -> Result<grainlab::fluid::Velocity> {
+            Ok(grainlab::fluid::Velocity {
+                u: ck.f64s_of_len(u, nu)?.to_vec(),
+                w: ck.f64s_of_len(w, nw)?.to_vec(),
+            })
+        };
+        let star = vel("start_star_u", "start_star_w")?;
+        let solved = vel("start_solved_u", "start_solved_w")?;
+        let dp = ck.f64s_of_len("start_dp", np)?.to_vec();
+        m.fluid
+            .set_corrections(ck.f64("start_dt")?, star, solved, dp);
     }
     Ok(())
 }

@@ -46,3 +46,12 @@ fn a_killed_run_with_the_extrapolated_scheme_and_a_ramp_resumes_bit_for_bit() {
         "\n[continuum]\nresolution = 8\nmax_dt = 1.0\ntime_scheme = { model = \"extrapolated\" }\ndt_ramp = { start = 1e-5, growth = 1.2 }\n",
     );
 }
+
+/// The small case's step (picard, its first pass to 1e-3, every solve started from the last
+/// one's answer, the grains' Courant step): the starting guesses are part of the checkpoint.
+#[test]
+fn a_killed_run_with_the_picard_scheme_and_warm_starts_resumes_bit_for_bit() {
+    kill_and_resume_tiny(
+        "\n[continuum]\nresolution = 8\nmax_dt = 1.0\ntime_scheme = { model = \"picard\", predictor_tolerance = 1e-3 }\ndt_ramp = { start = 1e-5, growth = 1.2 }\ncfl_velocity = \"grains\"\nsolver = { tolerance = 1e-7 }\n",
+    );
+}

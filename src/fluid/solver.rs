@@ -206,6 +206,31 @@ impl Fluid {
         self.predict = on;
     }
 
+    /// The last step's Δt (s), u*, u** and δp, the starting points of the next step's
+    /// solves with [`Fluid::predict_starts`] (for a checkpoint); `None` before the first step.
+    pub fn corrections(&self) -> Option<(f64, &Velocity, &Velocity, &[f64])> {
+        self.last
+            .as_deref()
+            .map(|m| (m.dt, &m.star, &m.solved, m.dp.as_slice()))
+    }
+
+    /// Sets what [`Fluid::corrections`] returned (a resumed run), so that its next step
+    /// starts its solves where the uninterrupted run's would.
+    pub fn set_corrections(&mut self, dt: f64, star: Velocity, solved: Velocity, dp: Vec<f64>) {
+        let none = Velocity {
+            u: Vec::new(),
+            w: Vec::new(),
+        };
+        self.last = Some(Box::new(Memory {
+            dt,
+            from: none.clone(),
+            advected: none,
+            star,
+            solved,
+            dp,
+        }));
+    }
+
     /// The number of advection sub-steps of a step `dt` ([`Fluid::sub_cycle_advection`]).
     fn advection_substeps(&self, dt: f64) -> usize {
         let Some(courant) = self.advection_courant else {
