@@ -26,6 +26,22 @@
 //! at uⁿ + θ r (uⁿ − uⁿ⁻¹), r = min(Δtₙ/Δtₙ₋₁, 2), p likewise (the Euler step's at the first
 //! step): the viscosity of the time level tⁿ + θΔtₙ to first order, for one solve a step;
 //! uⁿ⁻¹, pⁿ⁻¹ and Δtₙ₋₁ are part of the state ([`Model::previous`]).
+//!
+//! With `picard` every solve starts from the last one's answer ([`Fluid::predict_starts`]):
+//! the re-solve from the first pass's u** and δp ([`Fluid::restep`]), the first pass from
+//! u* + r (u**ₗ − u*ₗ) and r δpₗ of the last step (r = Δtₙ/Δtₙ₋₁), and the passes before the
+//! last may stop at a looser residual ([`Picard::predictor`]): they only give the velocity
+//! the properties are re-evaluated at. Those starting points are checkpointed
+//! (`continuum run --resume` stays bit for bit).
+//!
+//! # Time step
+//!
+//! Δt = min(cfl / (max|u|/dx + max|w|/dz), max_dt, ramp) with the maxima over every face, or
+//! (`cfl_from_grains`) over the faces beside a cell with c ≥ [`GRAIN_FACE_FRACTION`] only
+//! ([`grain_cfl_time_step`]): the ambient air, which keeps circulating faster than the
+//! creeping deposit, then has its momentum advection sub-cycled
+//! ([`Fluid::sub_cycle_advection`]) instead of setting the step; the interface keeps its
+//! own sub-steps from the whole velocity.
 use crate::error::{Error, Result};
 use crate::interface;
 use crate::properties::{self, Mixture, Properties, WallLaw};
