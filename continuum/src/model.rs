@@ -679,3 +679,35 @@ impl Model {
         (ek, ep)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The grains' Courant step sees the faces beside a grain cell only: air ten times
+    /// faster elsewhere does not shorten it; without grains it is unlimited.
+    #[test]
+    fn the_grains_courant_step_ignores_the_air() {
+        let g = Grid2 {
+            nx: 4,
+            nz: 3,
+            dx: 0.01,
+            dz: 0.02,
+        };
+        let mut c = vec![0.0; g.len()];
+        c[g.idx(0, 0)] = 0.6;
+        let mut vel = fluid::Velocity::zeros(&g);
+        vel.u[g.idx_at(Location::FaceX, 1, 0)] = 0.1; // the grain cell's right face
+        vel.w[g.idx_at(Location::FaceZ, 0, 1)] = -0.2; // its top face
+        vel.u[g.idx_at(Location::FaceX, 3, 2)] = 1.0; // air, two cells away
+        let dt = grain_cfl_time_step(&g, &c, &vel, 0.4);
+        assert!((dt - 0.4 / (0.1 / 0.01 + 0.2 / 0.02)).abs() < 1e-15, "{dt}");
+        let all = fluid::cfl_time_step(&g, &vel, 0.4);
+        assert!(
+            (all - 0.4 / (1.0 / 0.01 + 0.2 / 0.02)).abs() < 1e-15,
+            "{all}"
+        );
+        c[g.idx(0, 0)] = 0.4; // below GRAIN_FACE_FRACTION: no grain face left
+        assert_eq!(grain_cfl_time_step(&g, &c, &vel, 0.4), f64::INFINITY);
+    }
+}

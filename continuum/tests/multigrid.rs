@@ -116,6 +116,19 @@ fn multigrid_iterations_do_not_grow_with_the_grid() {
 /// flowing layer, varying cell by cell as a μ(I) viscosity does) in air, behind no gate,
 /// open top, under gravity; `method` solves both systems. Returns (u, w) after `steps`.
 fn column_steps(method: SolverMethod, steps: usize) -> (Vec<f64>, Vec<f64>) {
+    let (u, w, _) = column_steps_with(method, steps, false);
+    (u, w)
+}
+
+/// [`column_steps`]; `warm`: as the continuum's `picard` solves, every step's solves from
+/// the last step's corrections (`Fluid::predict_starts`), then the step put back and redone
+/// (`Fluid::restep`, from its own answers). Returns (u, w, CG iterations of the steps and of
+/// the re-solves, viscous + pressure).
+fn column_steps_with(
+    method: SolverMethod,
+    steps: usize,
+    warm: bool,
+) -> (Vec<f64>, Vec<f64>, (usize, usize)) {
     // 64 × 20 = 1,280 cells: above MULTIGRID_MIN_UNKNOWNS for both systems.
     let g = Grid2 {
         nx: 64,
@@ -126,6 +139,7 @@ fn column_steps(method: SolverMethod, steps: usize) -> (Vec<f64>, Vec<f64>) {
     assert!(g.len() >= grainlab::fluid::sparse::MULTIGRID_MIN_UNKNOWNS);
     let bc = Boundaries::open_box();
     let mut fluid = Fluid::with_method(&g, &bc, method).unwrap();
+    fluid.predict_starts(warm);
     let grains = |i: usize, k: usize| (k as f64) < 15.0 - 0.4 * i as f64;
     let mut rho = vec![1.2; g.len()];
     let mut eta = vec![1.8e-5; g.len()];
@@ -147,10 +161,19 @@ fn column_steps(method: SolverMethod, steps: usize) -> (Vec<f64>, Vec<f64>) {
         projection: SolverParams::default(),
         advect: true,
     };
+    let its =
+        |i: grainlab::fluid::StepInfo| i.viscous.solve.refinements + i.projection.solve.refinements;
+    let mut iterations = (0, 0);
     for _ in 0..steps {
-        fluid.step(&params, &props).unwrap();
+        let (v0, p0) = (fluid.vel.clone(), fluid.p.clone());
+        iterations.0 += its(fluid.step(&params, &props).unwrap());
+        if warm {
+            fluid.vel = v0;
+            fluid.p = p0;
+            iterations.1 += its(fluid.restep(&params, &props).unwrap());
+        }
     }
-    (fluid.vel.u.clone(), fluid.vel.w.clone())
+    (fluid.vel.u.clone(), fluid.vel.w.clone(), iterations)
 }
 
 #[test]
@@ -175,6 +198,35 @@ fn multigrid_fluid_steps_match_the_direct_solves_at_a_viscosity_contrast_of_1e9(
     // Each solve leaves a relative residual ≤ 1e-9 (measured difference 9e-12 of the largest
     // speed); 1e-9 allows the tolerance itself, not more.
     assert!(rel < 1e-9, "{rel:e}");
+}
+
+/// The continuum's warm starts: solves started from the last step's corrections need fewer
+/// CG iterations than from u* and δp = 0, a re-solve with unchanged properties starts from
+/// its answer and needs none, and the velocity is still the direct solve's to the tolerance.
+#[test]
+fn warm_started_steps_and_resolves_need_fewer_iterations_and_match_the_direct_solves() {
+    let (u0, w0, _) = column_steps_with(SolverMethod::Cholesky, 20, false);
+    let (_, _, (cold, _)) = column_steps_with(SolverMethod::Multigrid, 20, false);
+    let (u1, w1, (predicted, again)) = column_steps_with(SolverMethod::Multigrid, 20, true);
+    eprintln!("CG iterations of 20 steps: cold {cold}, predicted {predicted}, re-solves {again}");
+    // measured 609 against 678: the column accelerates from rest, so the corrections change
+    // from step to step
+    assert!(
+        20 * predicted < 19 * cold,
+        "predicted {predicted}, cold {cold}"
+    );
+    assert_eq!(again, 0);
+    let diff = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
+    };
+    let speed = u0.iter().chain(&w0).fold(0.0_f64, |m, x| m.max(x.abs()));
+    let rel = diff(&u0, &u1).max(diff(&w0, &w1)) / speed;
+    assert!(
+        speed > 1e-3 && rel < 1e-9,
+        "speed {speed:e}, relative {rel:e}"
+    );
 }
 
 /// The viscous operator ρ/Δt + ∇·(2ηD) of the MAC grid (u on x faces, w on z faces, unit

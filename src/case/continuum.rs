@@ -770,7 +770,21 @@ output_interval = 0.01
         assert_eq!(c.continuum.dt_ramp.unwrap().start, None);
         let c = with("time_scheme = { model = \"extrapolated\" }").unwrap();
         assert_eq!(c.continuum.time_scheme.extrapolation(), Some(1.0));
+        assert_eq!(c.continuum.time_scheme.predictor_tolerance(), None);
+        assert!(!c.continuum.cfl_from_grains());
+        let c = with("time_scheme = { model = \"picard\", predictor_tolerance = 1e-3 }\ncfl_velocity = \"grains\"").unwrap();
+        assert_eq!(c.continuum.time_scheme.predictor_tolerance(), Some(1e-3));
+        assert!(c.continuum.cfl_from_grains());
         for (table, key) in [
+            (
+                "time_scheme = { model = \"picard\", predictor_tolerance = 1.0 }",
+                "continuum.time_scheme.predictor_tolerance",
+            ),
+            (
+                "time_scheme = { model = \"picard\", predictor_tolerance = nan }",
+                "continuum.time_scheme.predictor_tolerance",
+            ),
+            ("cfl_velocity = \"air\"", "air"),
             (
                 "time_scheme = { model = \"picard\", iterations = 0 }",
                 "continuum.time_scheme.iterations",
