@@ -26,6 +26,22 @@
 //! at uⁿ + θ r (uⁿ − uⁿ⁻¹), r = min(Δtₙ/Δtₙ₋₁, 2), p likewise (the Euler step's at the first
 //! step): the viscosity of the time level tⁿ + θΔtₙ to first order, for one solve a step;
 //! uⁿ⁻¹, pⁿ⁻¹ and Δtₙ₋₁ are part of the state ([`Model::previous`]).
+//!
+//! With `picard` every solve starts from the last one's answer ([`Fluid::predict_starts`]):
+//! the re-solve from the first pass's u** and δp ([`Fluid::restep`]), the first pass from
+//! u* + r (u**ₗ − u*ₗ) and r δpₗ of the last step (r = Δtₙ/Δtₙ₋₁), and the passes before the
+//! last may stop at a looser residual ([`Picard::predictor`]): they only give the velocity
+//! the properties are re-evaluated at. Those starting points are checkpointed
+//! (`continuum run --resume` stays bit for bit).
+//!
+//! # Time step
+//!
+//! Δt = min(cfl / (max|u|/dx + max|w|/dz), max_dt, ramp) with the maxima over every face, or
+//! (`cfl_from_grains`) over the faces beside a cell with c ≥ [`GRAIN_FACE_FRACTION`] only
+//! ([`grain_cfl_time_step`]): the ambient air, which keeps circulating faster than the
+//! creeping deposit, then has its momentum advection sub-cycled
+//! ([`Fluid::sub_cycle_advection`]) instead of setting the step; the interface keeps its
+//! own sub-steps from the whole velocity.
 use crate::error::{Error, Result};
 use crate::interface;
 use crate::properties::{self, Mixture, Properties, WallLaw};
@@ -59,6 +75,9 @@ pub struct Config {
     pub sharpness: f64,
     /// Advective Courant number.
     pub cfl: f64,
+    /// The Courant step from the faces next to a cell holding grains only
+    /// ([`grain_cfl_time_step`]), the fluid's advection sub-cycled at `cfl`.
+    pub cfl_from_grains: bool,
     /// Largest time step (s).
     pub max_dt: f64,
     /// Re-solves of the fluid step with re-evaluated properties (none: `euler`).
@@ -93,6 +112,8 @@ pub struct Picard {
     pub iterations: usize,
     /// Time level θ ∈ (0, 1] of the re-evaluated properties.
     pub level: f64,
+    /// Relative residual of the solves of every pass but the last (`None`: the solver's).
+    pub predictor: Option<f64>,
 }
 
 /// A geometric ramp of the time step: step n (from 0) is at most start · growthⁿ.
@@ -138,6 +159,44 @@ pub struct StepReport {
     pub interface_substeps: usize,
     /// The pore-pressure stage (two-fluid model only).
     pub pore: Option<PoreInfo>,
+}
+
+/// A face is a grain face when a cell beside it holds at least this grain fraction
+/// ([`grain_cfl_time_step`]): the THINC profile's tail (c ≈ 1e-6 a few cells out) does not
+/// count, the interface cells do.
+pub const GRAIN_FACE_FRACTION: f64 = 0.5;
+
+/// The Courant step Δt = cfl / (max|u|/dx + max|w|/dz) over the faces beside a cell with
+/// c ≥ [`GRAIN_FACE_FRACTION`] (periodic neighbours wrap): the grains' step, not the ambient
+/// air's, which late in a collapse still circulates at ten times the creeping deposit's speed
+/// (collapse_dry_small at 0.9 s: 0.2 m/s against 0.018 m/s) and would otherwise set the step.
+/// Infinite without a grain face.
+pub fn grain_cfl_time_step(grid: &Grid2, c: &[f64], vel: &fluid::Velocity, cfl: f64) -> f64 {
+    let (nx, nz) = (grid.nx, grid.nz);
+    let grains = |i: usize, k: usize| c[grid.idx(i % nx, k)] >= GRAIN_FACE_FRACTION;
+    let (mut um, mut wm) = (0.0_f64, 0.0_f64);
+    for k in 0..nz {
+        for i in 0..=nx {
+            let beside = (i > 0 && grains(i - 1, k)) || grains(i, k);
+            if beside {
+                um = um.max(vel.u[grid.idx_at(Location::FaceX, i, k)].abs());
+            }
+        }
+    }
+    for k in 0..=nz {
+        for i in 0..nx {
+            let beside = (k > 0 && grains(i, k - 1)) || (k < nz && grains(i, k));
+            if beside {
+                wm = wm.max(vel.w[grid.idx_at(Location::FaceZ, i, k)].abs());
+            }
+        }
+    }
+    let rate = um / grid.dx + wm / grid.dz;
+    if rate == 0.0 {
+        f64::INFINITY
+    } else {
+        cfl / rate
+    }
 }
 
 /// The fluid solver's view of the properties (the gate blocks its faces while closed).
@@ -205,8 +264,14 @@ impl Model {
     }
 
     fn build(setup: Setup, config: Config, two: Option<TwoFluid>) -> Result<Model> {
-        let fluid = Fluid::with_method(&setup.grid, &setup.bc, config.method)
+        let mut fluid = Fluid::with_method(&setup.grid, &setup.bc, config.method)
             .map_err(|e| Error::solver(0.0, 0, e))?;
+        if config.cfl_from_grains {
+            fluid.sub_cycle_advection(Some(config.cfl));
+        }
+        // picard: every solve starts from the last one's answer (the re-solve from the first
+        // pass's, the first pass from the last step's corrections)
+        fluid.predict_starts(config.picard.iterations > 0);
         let mut m = Model {
             two,
             props: Properties::new(&setup.grid),
@@ -276,7 +341,11 @@ impl Model {
     /// A step set by the flow [`COLLAPSED_STEP`] times shorter than `max_dt` stops the run
     /// ([`Model::step`]).
     pub fn time_step(&self, limit: f64) -> f64 {
-        let cfl = fluid::cfl_time_step(&self.setup.grid, &self.fluid.vel, self.config.cfl);
+        let cfl = if self.config.cfl_from_grains {
+            grain_cfl_time_step(&self.setup.grid, &self.c, &self.fluid.vel, self.config.cfl)
+        } else {
+            fluid::cfl_time_step(&self.setup.grid, &self.fluid.vel, self.config.cfl)
+        };
         let grains = self.two.as_ref().map_or(f64::INFINITY, |t| {
             fluid::cfl_time_step(&self.setup.grid, &t.state.grains, self.config.cfl)
         });
@@ -337,22 +406,43 @@ impl Model {
         };
         let props = fluid_properties(&self.props, &self.setup, self.gate_open);
         let picard = self.config.picard;
+        // the passes before the last only give the velocity of the re-evaluated properties
+        let predictor = match picard.predictor {
+            Some(tolerance) if picard.iterations > 0 => {
+                let solver = SolverParams {
+                    tolerance,
+                    ..self.config.solver
+                };
+                StepParams {
+                    viscous: solver,
+                    projection: solver,
+                    ..params
+                }
+            }
+            _ => params,
+        };
         let old =
             (self.two.is_some() || picard.iterations > 0 || self.config.extrapolate.is_some())
                 .then(|| (self.fluid.vel.clone(), self.fluid.p.clone()));
         let mut info = self
             .fluid
-            .step(&params, &props)
+            .step(&predictor, &props)
             .map_err(|e| Error::solver(self.time, self.steps, e))?;
         if let (Some((v0, p0)), true) = (&old, picard.iterations > 0) {
-            for _ in 0..picard.iterations {
+            for pass in 1..=picard.iterations {
+                let params = if pass == picard.iterations {
+                    params
+                } else {
+                    predictor
+                };
                 self.blended_properties(v0, p0, picard.level);
                 self.fluid.vel.clone_from(v0);
                 self.fluid.p.clone_from(p0);
                 let props = fluid_properties(&self.props, &self.setup, self.gate_open);
+                // both solves start from the last pass's answers (the same residual checks)
                 info = self
                     .fluid
-                    .step(&params, &props)
+                    .restep(&params, &props)
                     .map_err(|e| Error::solver(self.time, self.steps, e))?;
             }
         }
@@ -587,5 +677,37 @@ impl Model {
             }
         }
         (ek, ep)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The grains' Courant step sees the faces beside a grain cell only: air ten times
+    /// faster elsewhere does not shorten it; without grains it is unlimited.
+    #[test]
+    fn the_grains_courant_step_ignores_the_air() {
+        let g = Grid2 {
+            nx: 4,
+            nz: 3,
+            dx: 0.01,
+            dz: 0.02,
+        };
+        let mut c = vec![0.0; g.len()];
+        c[g.idx(0, 0)] = 0.6;
+        let mut vel = fluid::Velocity::zeros(&g);
+        vel.u[g.idx_at(Location::FaceX, 1, 0)] = 0.1; // the grain cell's right face
+        vel.w[g.idx_at(Location::FaceZ, 0, 1)] = -0.2; // its top face
+        vel.u[g.idx_at(Location::FaceX, 3, 2)] = 1.0; // air, two cells away
+        let dt = grain_cfl_time_step(&g, &c, &vel, 0.4);
+        assert!((dt - 0.4 / (0.1 / 0.01 + 0.2 / 0.02)).abs() < 1e-15, "{dt}");
+        let all = fluid::cfl_time_step(&g, &vel, 0.4);
+        assert!(
+            (all - 0.4 / (1.0 / 0.01 + 0.2 / 0.02)).abs() < 1e-15,
+            "{all}"
+        );
+        c[g.idx(0, 0)] = 0.4; // below GRAIN_FACE_FRACTION: no grain face left
+        assert_eq!(grain_cfl_time_step(&g, &c, &vel, 0.4), f64::INFINITY);
     }
 }

@@ -6,13 +6,17 @@
 //! [continuum]
 //! resolution = 16                 # cells per column length L0 (or grid_spacing = 2.5e-3, m)
 //! cfl = 0.4                       # advective Courant number (Σ |u| Δt / h)
+//! # whose velocity sets the Courant step: "mixture" (every face) | "grains" (the faces next
+//! # to a cell holding grains; the ambient fluid's momentum advection is then sub-cycled)
+//! cfl_velocity = "grains"
 //! max_dt = 2e-4                   # s; default 0.1 dx / sqrt(g H0)
 //! # time scheme: "euler" (properties from uⁿ: the results before issue 14, bit for bit) |
 //! # "picard" (after the step, the properties (μ(I) viscosity, wall slip, density) are
 //! # re-evaluated at u = (1 − level) uⁿ + level uⁿ⁺¹ and the fluid step is re-solved,
 //! # `iterations` times; level 1 is the viscosity at the new time level, 0.5 the midpoint)
 //! # | "extrapolated" (the properties once, at u = uⁿ + level (Δtₙ/Δtₙ₋₁)(uⁿ − uⁿ⁻¹))
-//! time_scheme = { model = "picard", iterations = 1, level = 1.0 }
+//! # picard's passes before the last solved to predictor_tolerance (default: the solver's)
+//! time_scheme = { model = "picard", iterations = 1, level = 1.0, predictor_tolerance = 1e-3 }
 //! # Δt ramp: the n-th step at most start · growthⁿ (s), so the first steps from rest are
 //! # short whatever the Courant and max_dt limits; start default 0.01 dx / sqrt(g H0)
 //! dt_ramp = { start = 2e-5, growth = 1.1 }
@@ -57,6 +61,9 @@ pub struct Continuum {
     pub grid_spacing: Option<f64>,
     /// Advective Courant number Δt (max|u|/dx + max|w|/dz) (default 0.4, at most 0.5).
     pub cfl: Option<f64>,
+    /// Whose velocity the Courant step is taken from (default `mixture`).
+    #[serde(default)]
+    pub cfl_velocity: CflVelocity,
     /// Largest time step (s); default 0.1 dx / sqrt(g H0).
     pub max_dt: Option<f64>,
     /// How the properties of a step are evaluated (`euler`, `picard`).
@@ -95,6 +102,18 @@ pub struct Continuum {
     /// Linear-solver tolerances.
     #[serde(default)]
     pub solver: SolverSpec,
+}
+
+/// Whose velocity sets the continuum's Courant step (`[continuum] cfl_velocity`).
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum CflVelocity {
+    /// Every face's (the results before issue 14, bit for bit).
+    #[default]
+    Mixture,
+    /// The faces next to a cell holding grains only: the ambient fluid's own momentum
+    /// advection is sub-cycled at the Courant number instead of setting the step.
+    Grains,
 }
 
 /// The phases of the continuum (`[continuum] phases = { model = "..." }`).
@@ -143,6 +162,10 @@ pub enum TimeScheme {
         iterations: Option<usize>,
         /// Time level of the re-evaluated properties, in (0, 1] (default 1).
         level: Option<f64>,
+        /// Relative residual of the linear solves of every pass but the last, in (0, 1)
+        /// (default: the solver's tolerance). Those passes only give the velocity the
+        /// properties are re-evaluated at, and the last pass starts from their answers.
+        predictor_tolerance: Option<f64>,
     },
     /// One fluid step with the properties evaluated at the velocity and pressure
     /// extrapolated from the last two steps to the time level tⁿ + level Δt:
@@ -178,10 +201,24 @@ impl TimeScheme {
     pub fn picard(&self) -> (usize, f64) {
         match *self {
             TimeScheme::Euler {} | TimeScheme::Extrapolated { .. } => (0, 0.0),
-            TimeScheme::Picard { iterations, level } => (
+            TimeScheme::Picard {
+                iterations, level, ..
+            } => (
                 iterations.unwrap_or(Self::DEFAULT_ITERATIONS),
                 level.unwrap_or(Self::DEFAULT_LEVEL),
             ),
+        }
+    }
+
+    /// The tolerance of `picard`'s passes before the last; `None`: the solver's, or not
+    /// `picard`.
+    pub fn predictor_tolerance(&self) -> Option<f64> {
+        match *self {
+            TimeScheme::Picard {
+                predictor_tolerance,
+                ..
+            } => predictor_tolerance,
+            _ => None,
         }
     }
 
@@ -199,8 +236,17 @@ impl TimeScheme {
         if let TimeScheme::Picard {
             iterations,
             level: l,
+            predictor_tolerance,
         } = *self
         {
+            if let Some(t) = predictor_tolerance {
+                if !(t > 0.0 && t < 1.0) {
+                    return Err(Error::value(
+                        "continuum.time_scheme.predictor_tolerance",
+                        format!("= {t} must lie in (0, 1)"),
+                    ));
+                }
+            }
             if let Some(n) = iterations {
                 if !(1..=10).contains(&n) {
                     return Err(Error::value(
@@ -298,6 +344,12 @@ impl Continuum {
     /// Courant number.
     pub fn cfl(&self) -> f64 {
         self.cfl.unwrap_or(Self::DEFAULT_CFL)
+    }
+
+    /// Whether the Courant step is taken from the grains' faces only (`cfl_velocity =
+    /// "grains"`).
+    pub fn cfl_from_grains(&self) -> bool {
+        self.cfl_velocity == CflVelocity::Grains
     }
 
     /// `cfl` past [`Continuum::MAX_CFL`], if it is: refused unless the case's bounds are
@@ -718,7 +770,21 @@ output_interval = 0.01
         assert_eq!(c.continuum.dt_ramp.unwrap().start, None);
         let c = with("time_scheme = { model = \"extrapolated\" }").unwrap();
         assert_eq!(c.continuum.time_scheme.extrapolation(), Some(1.0));
+        assert_eq!(c.continuum.time_scheme.predictor_tolerance(), None);
+        assert!(!c.continuum.cfl_from_grains());
+        let c = with("time_scheme = { model = \"picard\", predictor_tolerance = 1e-3 }\ncfl_velocity = \"grains\"").unwrap();
+        assert_eq!(c.continuum.time_scheme.predictor_tolerance(), Some(1e-3));
+        assert!(c.continuum.cfl_from_grains());
         for (table, key) in [
+            (
+                "time_scheme = { model = \"picard\", predictor_tolerance = 1.0 }",
+                "continuum.time_scheme.predictor_tolerance",
+            ),
+            (
+                "time_scheme = { model = \"picard\", predictor_tolerance = nan }",
+                "continuum.time_scheme.predictor_tolerance",
+            ),
+            ("cfl_velocity = \"air\"", "air"),
             (
                 "time_scheme = { model = \"picard\", iterations = 0 }",
                 "continuum.time_scheme.iterations",
