@@ -56,6 +56,9 @@ pub struct NeighborList {
     pub bridge: Vec<bool>,
     /// Scratch: the force of each pair at the current step.
     pub forces: Vec<PairForce>,
+    /// Whether each pair touched when the list was built (all false in a restored list):
+    /// the weights of the force sweep's blocks, never of a force.
+    pub touching: Vec<bool>,
     /// For grain i, `incident[offsets[i]..offsets[i + 1]]` are 2·k + s for the pairs k it
     /// belongs to, s = 0 if it is the pair's i and 1 if its j.
     pub offsets: Vec<u32>,
@@ -268,57 +271,98 @@ impl NeighborList {
             })
             .collect();
         let pairs = parts.concat();
-        // Carry over the histories of the pairs present in both lists (both sorted) and
-        // touching now. As LIGGGHTS 3.8 (the Debian `liggghts` 3.8.0 binary, measured in
-        // dem/tests/liggghts_peer.rs and scripts/dem-liggghts-divergence): a pair that
-        // separates keeps its tangential and rolling histories in its slot, and starts from
-        // them if it touches again, until a rebuild finds it apart.
-        let mut hist = vec![History::default(); pairs.len()];
-        let mut bridge = vec![false; pairs.len()];
-        let (mut o, old) = (0usize, &self.pairs);
-        for (k, p) in pairs.iter().enumerate() {
-            while o < old.len() && old[o] < *p {
-                o += 1;
-            }
-            if o < old.len() && old[o] == *p {
-                let (a, b) = (p[0] as usize, p[1] as usize);
-                let mut d = x[a] - x[b];
-                self.wrap(&mut d, width);
-                let rs = r[a] + r[b];
-                if d.norm_squared() < rs * rs {
-                    hist[k] = self.hist[o];
-                }
-                // A liquid bridge outlives the contact (cohesive laws).
-                bridge[k] = self.bridge[o];
-            }
-        }
-        // Per-grain incidence lists (CSR), pairs in increasing order.
-        let mut offsets = vec![0u32; n + 1];
-        for p in &pairs {
-            offsets[p[0] as usize + 1] += 1;
-            offsets[p[1] as usize + 1] += 1;
-        }
-        for i in 0..n {
-            offsets[i + 1] += offsets[i];
-        }
-        let mut fill = offsets.clone();
-        let mut incident = vec![0u32; 2 * pairs.len()];
-        for (k, p) in pairs.iter().enumerate() {
-            for (s, &g) in p.iter().enumerate() {
-                let g = g as usize;
-                incident[fill[g] as usize] = 2 * k as u32 + s as u32;
-                fill[g] += 1;
-            }
-        }
-        self.forces = vec![PairForce::default(); pairs.len()];
+        // The two remaining passes over the pairs are independent: on two threads, one
+        // carries the histories over while the other builds the incidence lists.
+        let ((hist, bridge, touching), (offsets, incident)) = rayon::join(
+            || self.carry_over(&pairs, x, r, width),
+            || incidence(&pairs, n),
+        );
+        // Scratch: its old values are never read, so only a longer list writes new slots.
+        self.forces.resize(pairs.len(), PairForce::default());
         self.pairs = pairs;
         self.hist = hist;
         self.bridge = bridge;
+        self.touching = touching;
         self.offsets = offsets;
         self.incident = incident;
-        self.x_build = x.to_vec();
+        self.x_build.clear();
+        self.x_build.extend_from_slice(x);
         self.builds += 1;
     }
+}
+
+impl NeighborList {
+    /// The histories and bridge flags of the new list `pairs` (sorted) carried over from the
+    /// current one, and which pairs touch, in parallel chunks of pairs (each merging its part
+    /// of both sorted lists).
+    ///
+    /// As LIGGGHTS 3.8 (the Debian `liggghts` 3.8.0 binary, measured in
+    /// dem/tests/liggghts_peer.rs and scripts/dem-liggghts-divergence): a pair that separates
+    /// keeps its tangential and rolling histories in its slot, and starts from them if it
+    /// touches again, until a rebuild finds it apart. A liquid bridge outlives the contact
+    /// (cohesive laws). A pair new to the list is taken as apart (it was beyond the skin at
+    /// the last build): `touching` only weighs the force sweep's blocks.
+    fn carry_over(
+        &self,
+        pairs: &[[u32; 2]],
+        x: &[V3],
+        r: &[f64],
+        width: f64,
+    ) -> (Vec<History>, Vec<bool>, Vec<bool>) {
+        const CHUNK: usize = 4096;
+        let mut hist = vec![History::default(); pairs.len()];
+        let mut bridge = vec![false; pairs.len()];
+        let mut touching = vec![false; pairs.len()];
+        let old = &self.pairs;
+        pairs
+            .par_chunks(CHUNK)
+            .zip(hist.par_chunks_mut(CHUNK))
+            .zip(bridge.par_chunks_mut(CHUNK))
+            .zip(touching.par_chunks_mut(CHUNK))
+            .for_each(|(((pairs, hist), bridge), touching)| {
+                let mut o = old.partition_point(|q| *q < pairs[0]);
+                for (k, p) in pairs.iter().enumerate() {
+                    while o < old.len() && old[o] < *p {
+                        o += 1;
+                    }
+                    if o < old.len() && old[o] == *p {
+                        let (a, c) = (p[0] as usize, p[1] as usize);
+                        let mut d = x[a] - x[c];
+                        self.wrap(&mut d, width);
+                        let rs = r[a] + r[c];
+                        if d.norm_squared() < rs * rs {
+                            hist[k] = self.hist[o];
+                            touching[k] = true;
+                        }
+                        bridge[k] = self.bridge[o];
+                    }
+                }
+            });
+        (hist, bridge, touching)
+    }
+}
+
+/// Per-grain incidence lists (CSR, [`NeighborList::offsets`]) of the sorted `pairs` of `n`
+/// grains, each grain's pairs in increasing order.
+fn incidence(pairs: &[[u32; 2]], n: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut offsets = vec![0u32; n + 1];
+    for p in pairs {
+        offsets[p[0] as usize + 1] += 1;
+        offsets[p[1] as usize + 1] += 1;
+    }
+    for i in 0..n {
+        offsets[i + 1] += offsets[i];
+    }
+    let mut fill = offsets.clone();
+    let mut incident = vec![0u32; 2 * pairs.len()];
+    for (k, p) in pairs.iter().enumerate() {
+        for (s, &g) in p.iter().enumerate() {
+            let g = g as usize;
+            incident[fill[g] as usize] = 2 * k as u32 + s as u32;
+            fill[g] += 1;
+        }
+    }
+    (offsets, incident)
 }
 
 /// Contact histories as a flat array (shear x, y, z, roll x, y, z per contact).
@@ -412,6 +456,7 @@ impl NeighborList {
             hist: unflatten_histories(ck.f64s_of_len("nl_hist", 6 * np)?),
             bridge: with_bridges(np, ck, "nl_bridges")?,
             forces: vec![PairForce::default(); np],
+            touching: vec![false; np],
             offsets: narrow("nl_offsets")?,
             incident: narrow("nl_incident")?,
             x_build: unflatten(ck.f64s("nl_x_build")?),

@@ -109,6 +109,8 @@ pub struct System<N, T, R> {
     /// Blocks of the force sweep: one per thread (None), or this many (tests of the sweep's
     /// independence of its blocks).
     blocks: Option<usize>,
+    /// The blocks of the force sweep for the current list.
+    plan: SweepPlan,
 }
 
 impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
@@ -134,6 +136,7 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
             packed: Vec::new(),
             forces_valid: false,
             blocks: None,
+            plan: SweepPlan::default(),
         }
     }
 
@@ -141,6 +144,7 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
     pub fn retain(&mut self, keep: &[bool]) {
         self.p.retain(keep);
         self.nl = NeighborList::new(self.nl.skin);
+        self.plan = SweepPlan::default();
         self.wall_hist = vec![History::default(); self.p.len() * self.scene.walls.len().max(1)];
         self.wall_bridge = vec![false; self.wall_hist.len()];
         self.forces_valid = false;
@@ -242,10 +246,13 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
         let nw = self.scene.walls.len().max(1);
         let nl = &mut self.nl;
         let p = &mut self.p;
-        let bounds = match self.blocks {
-            Some(b) => block_bounds(&nl.pairs, p.len(), b, 1),
-            None => block_bounds(&nl.pairs, p.len(), rayon::current_num_threads(), 4096),
-        };
+        let blocks = self.blocks.unwrap_or_else(rayon::current_num_threads);
+        let min_pairs = if self.blocks.is_some() { 1 } else { 4096 };
+        if !self.plan.is_for(nl, blocks) {
+            self.plan = SweepPlan::new(nl, p.len(), blocks, min_pairs);
+        }
+        let plan = &self.plan;
+        let bounds = &plan.bounds[..];
         let ctx = SweepContext {
             law: &self.law,
             g: &self.packed,
@@ -254,25 +261,30 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
             walls: &self.scene.walls,
             gravity: self.scene.gravity,
         };
-        // Phase 1: the pairs that join two blocks, each computed once by the block of its i.
-        if bounds.len() > 2 {
-            let mut chunks = Vec::with_capacity(bounds.len() - 1);
+        // Phase 1: the pairs that join two blocks, in chunks of equal length.
+        if !plan.cross.is_empty() {
+            let mut chunks = Vec::with_capacity(plan.cross_chunks.len() - 1);
             let (mut hist, mut bridge) = (&mut nl.hist[..], &mut nl.bridge[..]);
             let mut forces = &mut nl.forces[..];
-            for w in bounds.windows(2) {
-                let len = w[1].1 - w[0].1;
-                let (h, rest) = hist.split_at_mut(len);
-                let (b, rest_b) = bridge.split_at_mut(len);
-                let (f, rest_f) = forces.split_at_mut(len);
+            let mut k0 = 0;
+            for c in plan.cross_chunks.windows(2) {
+                let cross = &plan.cross[c[0]..c[1]];
+                // Slots k0..k1 of the list, k1 past the chunk's last pair.
+                let k1 = cross.last().map_or(k0, |&k| k as usize + 1);
+                let (h, rest) = std::mem::take(&mut hist).split_at_mut(k1 - k0);
+                let (b, rest_b) = std::mem::take(&mut bridge).split_at_mut(k1 - k0);
+                let (f, rest_f) = std::mem::take(&mut forces).split_at_mut(k1 - k0);
                 (hist, bridge, forces) = (rest, rest_b, rest_f);
-                chunks.push((w[0].1, w[1], h, b, f));
+                chunks.push((k0, cross, h, b, f));
+                k0 = k1;
             }
             let pairs = &nl.pairs;
-            chunks.into_par_iter().for_each(|(k0, (g1, k1), h, b, f)| {
-                for (k, ij) in pairs[k0..k1].iter().enumerate() {
-                    if ij[1] as usize >= g1 {
-                        f[k] = ctx.pair(ij, &mut h[k], &mut b[k]).unwrap_or_default();
-                    }
+            chunks.into_par_iter().for_each(|(k0, cross, h, b, f)| {
+                for &k in cross {
+                    let (k, s) = (k as usize, k as usize - k0);
+                    f[s] = ctx
+                        .pair(&pairs[k], &mut h[s], &mut b[s])
+                        .unwrap_or_default();
                 }
             });
         }
@@ -428,6 +440,7 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
             packed: Vec::new(),
             forces_valid: ck.u64("forces_valid")? != 0,
             blocks: None,
+            plan: SweepPlan::default(),
             p,
         })
     }
@@ -644,29 +657,90 @@ impl Block<'_> {
     }
 }
 
-/// Block boundaries (first grain, first pair) for `threads` threads, balanced by pair
-/// count, ending with (n, pairs.len()); one block for fewer than `min_pairs` pairs.
-fn block_bounds(
-    pairs: &[[u32; 2]],
-    n: usize,
-    threads: usize,
-    min_pairs: usize,
-) -> Vec<(usize, usize)> {
-    let blocks = if pairs.len() < min_pairs {
-        1
-    } else {
-        threads.max(1)
-    };
-    let mut b = vec![(0, 0)];
-    for s in 1..blocks {
-        let g = pairs[s * pairs.len() / blocks][0] as usize;
-        let k = pairs.partition_point(|p| (p[0] as usize) < g);
-        if g > b.last().unwrap().0 {
-            b.push((g, k));
+/// The force sweep's division of the grains into blocks ([`Block`]) and the pairs that join
+/// two blocks, made once per build of the list (and number of blocks): they change with
+/// the list only.
+#[derive(Debug, Default)]
+struct SweepPlan {
+    /// The build of the list ([`NeighborList::builds`]), its length and the number of
+    /// blocks asked for.
+    made_for: Option<(usize, usize, usize)>,
+    /// Block boundaries (first grain, first pair), ending with (n, pairs.len()).
+    bounds: Vec<(usize, usize)>,
+    /// The pairs (list indices) whose j lies beyond the block of their i, in list order:
+    /// phase 1 of [`System::compute_forces`] computes them before the blocks' sweeps.
+    cross: Vec<u32>,
+    /// Phase 1's chunks of `cross`, as many as blocks and of (nearly) equal length: chunk c
+    /// is `cross[cross_chunks[c]..cross_chunks[c + 1]]`.
+    cross_chunks: Vec<usize>,
+}
+
+/// The cost of a grain's sweep (gravity, walls, kick and guards) and of a pair in contact,
+/// in units of a listed pair apart (its distance test), to balance the blocks: the pairs in
+/// contact are the sweep's main cost (the contact law).
+const GRAIN_COST: u64 = 2;
+const CONTACT_COST: u64 = 8;
+
+impl SweepPlan {
+    /// The plan of `nl` (of `n` grains) in `blocks` blocks (one for fewer than `min_pairs`
+    /// pairs), balanced by cost: [`GRAIN_COST`] per grain, 1 per pair apart and
+    /// [`CONTACT_COST`] per pair in contact when the list was built
+    /// ([`NeighborList::touching`]), each pair counted in the block of its i.
+    fn new(nl: &NeighborList, n: usize, blocks: usize, min_pairs: usize) -> SweepPlan {
+        let pairs = &nl.pairs;
+        let blocks_made = if pairs.len() < min_pairs {
+            1
+        } else {
+            blocks.max(1)
+        };
+        // Cumulative cost before each grain.
+        let mut cost = vec![0u64; n + 1];
+        for (k, p) in pairs.iter().enumerate() {
+            let c = if nl.touching.get(k) == Some(&true) {
+                CONTACT_COST
+            } else {
+                1
+            };
+            cost[p[0] as usize + 1] += c;
+        }
+        for i in 0..n {
+            cost[i + 1] += cost[i] + GRAIN_COST;
+        }
+        let mut bounds = vec![(0, 0)];
+        for s in 1..blocks_made {
+            let target = cost[n] * s as u64 / blocks_made as u64;
+            let g = cost.partition_point(|&c| c < target).min(n);
+            if g > bounds.last().unwrap().0 && g < n {
+                let k = pairs.partition_point(|p| (p[0] as usize) < g);
+                bounds.push((g, k));
+            }
+        }
+        bounds.push((n, pairs.len()));
+        let mut cross = Vec::new();
+        for w in bounds.windows(2) {
+            let g1 = w[1].0;
+            let block = w[0].1..w[1].1;
+            cross.extend(
+                block
+                    .filter(|&k| pairs[k][1] as usize >= g1)
+                    .map(|k| k as u32),
+            );
+        }
+        let cross_chunks = (0..=blocks_made)
+            .map(|c| c * cross.len() / blocks_made)
+            .collect();
+        SweepPlan {
+            made_for: Some((nl.builds, pairs.len(), blocks)),
+            bounds,
+            cross,
+            cross_chunks,
         }
     }
-    b.push((n, pairs.len()));
-    b
+
+    /// Whether this is the plan of the current build of `nl` in `blocks` blocks.
+    fn is_for(&self, nl: &NeighborList, blocks: usize) -> bool {
+        self.made_for == Some((nl.builds, nl.pairs.len(), blocks))
+    }
 }
 
 /// [`min_image`] of a y-difference, bit for bit, without its `round` call (a libm call on
