@@ -197,7 +197,8 @@ impl NeighborList {
         let ncell = nx * ny * nz;
         let mut head = vec![0u32; ncell + 1];
         let cells: Vec<Option<usize>> = x
-            .iter()
+            .par_iter()
+            .with_min_len(1024)
             .map(|p| cell_of(p).map(|(i, j, k)| lin(i, j, k)))
             .collect();
         for c in cells.iter().flatten() {
@@ -235,7 +236,7 @@ impl NeighborList {
         let skin = self.skin;
         // The search, by chunks of grains (one output vector each, not one per grain),
         // concatenated in order.
-        const CHUNK: usize = 256;
+        const CHUNK: usize = 128;
         let parts: Vec<Vec<[u32; 2]>> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
@@ -309,7 +310,7 @@ impl NeighborList {
         r: &[f64],
         width: f64,
     ) -> (Vec<History>, Vec<bool>, Vec<bool>) {
-        const CHUNK: usize = 4096;
+        const CHUNK: usize = 1024;
         let mut hist = vec![History::default(); pairs.len()];
         let mut bridge = vec![false; pairs.len()];
         let mut touching = vec![false; pairs.len()];

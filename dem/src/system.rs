@@ -9,7 +9,8 @@
 //! 5. `final_integrate`: v ← v + Δt/2 F/m, ω ← ω + Δt/2 T/I, and the NaN guard.
 //!
 //! Every parallel stage writes only to its own slots, so the result does not depend on the
-//! number of threads.
+//! number of threads. While [`System::advance`] steps, the pool's other threads poll for
+//! work instead of sleeping between the stages ([`ThreadsAwake`]).
 use crate::contact::{
     Body, ContactLaw, History, NormalModel, PairForce, RollingModel, TangentialModel, V3,
 };
@@ -178,6 +179,7 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
             self.compute_forces(false)?;
             self.forces_valid = true;
         }
+        let _awake = ThreadsAwake::new();
         for _ in 0..n {
             let moved = self.initial_integrate();
             self.neighbors(moved);
@@ -239,9 +241,12 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
 
     /// Stages 3 to 5: pair forces and the per-grain gather with walls and gravity, then (if
     /// `kick`) the second half kick and its guards, in one sweep over the grains in index
-    /// order ([`Block`]). The guards: a NaN or infinite position or velocity
-    /// ([`Error::NonFinite`]), a grain through an active wall ([`Error::Escaped`]); the
-    /// lowest such grain is named.
+    /// order ([`Block`]), in two parallel phases over the [`SweepPlan`] of the list (made
+    /// at its first step after each build): phase 1 computes the pairs that join two blocks
+    /// (the plan's list of them, in equal chunks), phase 2 sweeps the blocks, which the plan
+    /// balances by cost (pairs in contact weigh most). The guards: a NaN or infinite
+    /// position or velocity ([`Error::NonFinite`]), a grain through an active wall
+    /// ([`Error::Escaped`]); the lowest such grain is named.
     fn compute_forces(&mut self, kick: bool) -> Result<()> {
         let nw = self.scene.walls.len().max(1);
         let nl = &mut self.nl;
@@ -261,7 +266,8 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
             walls: &self.scene.walls,
             gravity: self.scene.gravity,
         };
-        // Phase 1: the pairs that join two blocks, in chunks of equal length.
+        // Phase 1: the pairs that join two blocks, in chunks of equal length (each chunk
+        // takes the slots of the list from the previous chunk's end to its last pair).
         if !plan.cross.is_empty() {
             let mut chunks = Vec::with_capacity(plan.cross_chunks.len() - 1);
             let (mut hist, mut bridge) = (&mut nl.hist[..], &mut nl.bridge[..]);
@@ -657,6 +663,48 @@ impl Block<'_> {
     }
 }
 
+/// While alive, the pool's other threads poll for work ([`rayon::yield_now`]) instead of
+/// going to sleep when idle: the steps of [`System::advance`].
+///
+/// A step has three parallel regions (first pass, pairs between blocks, sweep), 0.02–0.3 ms
+/// each on a small system. rayon parks an idle thread after a few tens of µs, and waking it
+/// took longer than a region on this project's virtual machine: at two threads one step in
+/// five swept both blocks on one thread (docs/benchmarks.md, "Two threads after the sweep").
+/// The cost: the other threads spin on their cores for the duration of `advance`.
+struct ThreadsAwake {
+    done: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl ThreadsAwake {
+    fn new() -> ThreadsAwake {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        let done = std::sync::Arc::new(AtomicBool::new(false));
+        if rayon::current_num_threads() > 1 {
+            let caller = rayon::current_thread_index();
+            let flag = done.clone();
+            // Every thread of the pool runs this once; the caller's own copy returns at once
+            // (it would otherwise poll until itself set the flag).
+            rayon::spawn_broadcast(move |ctx| {
+                if Some(ctx.index()) == caller {
+                    return;
+                }
+                while !flag.load(Ordering::Acquire) {
+                    if rayon::yield_now() != Some(rayon::Yield::Executed) {
+                        std::hint::spin_loop();
+                    }
+                }
+            });
+        }
+        ThreadsAwake { done }
+    }
+}
+
+impl Drop for ThreadsAwake {
+    fn drop(&mut self) {
+        self.done.store(true, std::sync::atomic::Ordering::Release);
+    }
+}
+
 /// The force sweep's division of the grains into blocks ([`Block`]) and the pairs that join
 /// two blocks, made once per build of the list (and number of blocks): they change with
 /// the list only.
@@ -679,7 +727,7 @@ struct SweepPlan {
 /// in units of a listed pair apart (its distance test), to balance the blocks: the pairs in
 /// contact are the sweep's main cost (the contact law).
 const GRAIN_COST: u64 = 2;
-const CONTACT_COST: u64 = 8;
+const CONTACT_COST: u64 = 5;
 
 impl SweepPlan {
     /// The plan of `nl` (of `n` grains) in `blocks` blocks (one for fewer than `min_pairs`
@@ -843,6 +891,49 @@ mod tests {
         let one = run(1);
         for blocks in [2, 3, 7, 40] {
             assert_eq!(run(blocks), one, "{blocks} blocks");
+        }
+    }
+
+    /// The plan's blocks cover the grains in order, balanced by cost (contacts weigh
+    /// [`CONTACT_COST`], other pairs 1, grains [`GRAIN_COST`]), and its cross pairs are
+    /// exactly the pairs whose j lies beyond the block of their i, split in equal chunks.
+    #[test]
+    fn the_sweep_plan_balances_blocks_by_contacts_and_lists_the_pairs_between_them() {
+        // A chain of 100 grains, the pairs (i, i + 1) touching in its first half.
+        let mut nl = NeighborList::new(1e-4);
+        nl.pairs = (0..99).map(|i| [i, i + 1]).collect();
+        nl.touching = (0..99).map(|i| i < 50).collect();
+        let plan = SweepPlan::new(&nl, 100, 2, 1);
+        // Cost before grain g < 51: (GRAIN_COST + CONTACT_COST) g = 7 g, of 499 in all.
+        assert_eq!(plan.bounds, vec![(0, 0), (36, 36), (100, 99)]);
+        assert_eq!(plan.cross, vec![35]);
+        let mut s = pile();
+        s.advance(1500).unwrap();
+        let n = s.p.len();
+        for blocks in [1, 2, 3, 7, 40] {
+            let plan = SweepPlan::new(&s.nl, n, blocks, 1);
+            let pairs = &s.nl.pairs;
+            let b = &plan.bounds;
+            assert_eq!((b[0], b[b.len() - 1]), ((0, 0), (n, pairs.len())));
+            assert!(b.len() - 1 <= blocks && b.windows(2).all(|w| w[0].0 < w[1].0));
+            for &(g, k) in b {
+                assert_eq!(k, pairs.partition_point(|p| (p[0] as usize) < g));
+            }
+            let beyond = |k: usize| {
+                let i = pairs[k][0] as usize;
+                let end = b.iter().find(|(g, _)| *g > i).unwrap().0;
+                pairs[k][1] as usize >= end
+            };
+            let cross: Vec<u32> = (0..pairs.len())
+                .filter(|&k| beyond(k))
+                .map(|k| k as u32)
+                .collect();
+            assert_eq!(plan.cross, cross, "{blocks} blocks");
+            let c = &plan.cross_chunks;
+            assert_eq!((c[0], c[c.len() - 1]), (0, cross.len()));
+            assert!(c
+                .windows(2)
+                .all(|w| w[1] - w[0] <= cross.len().div_ceil(blocks)));
         }
     }
 
