@@ -671,13 +671,23 @@ impl Block<'_> {
 /// took longer than a region on this project's virtual machine: at two threads one step in
 /// five swept both blocks on one thread (docs/benchmarks.md, "Two threads after the sweep").
 /// The cost: the other threads spin on their cores for the duration of `advance`.
+///
+/// A thread idle for longer than [`SPIN`] (far more than a step's gaps: the caller is busy
+/// elsewhere, e.g. a test thread's own work) naps [`NAP`] between polls, so as not to take a
+/// core from other work for long.
 struct ThreadsAwake {
     done: std::sync::Arc<std::sync::atomic::AtomicBool>,
 }
 
+/// See [`ThreadsAwake`].
+const SPIN: std::time::Duration = std::time::Duration::from_millis(1);
+/// See [`ThreadsAwake`].
+const NAP: std::time::Duration = std::time::Duration::from_micros(50);
+
 impl ThreadsAwake {
     fn new() -> ThreadsAwake {
         use std::sync::atomic::{AtomicBool, Ordering};
+        use std::time::Instant;
         let done = std::sync::Arc::new(AtomicBool::new(false));
         if rayon::current_num_threads() > 1 {
             let caller = rayon::current_thread_index();
@@ -688,9 +698,14 @@ impl ThreadsAwake {
                 if Some(ctx.index()) == caller {
                     return;
                 }
+                let mut idle_since = None;
                 while !flag.load(Ordering::Acquire) {
-                    if rayon::yield_now() != Some(rayon::Yield::Executed) {
+                    if rayon::yield_now() == Some(rayon::Yield::Executed) {
+                        idle_since = None;
+                    } else if idle_since.get_or_insert_with(Instant::now).elapsed() < SPIN {
                         std::hint::spin_loop();
+                    } else {
+                        std::thread::sleep(NAP);
                     }
                 }
             });
