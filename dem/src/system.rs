@@ -743,12 +743,15 @@ struct SweepPlan {
 /// contact are the sweep's main cost (the contact law).
 const GRAIN_COST: u64 = 2;
 const CONTACT_COST: u64 = 5;
+/// See [`balanced_bounds`].
+const FIRST_BLOCK_EXTRA: u64 = 3;
 
 impl SweepPlan {
     /// The plan of `nl` (of `n` grains) in `blocks` blocks (one for fewer than `min_pairs`
-    /// pairs), balanced by cost: [`GRAIN_COST`] per grain, 1 per pair apart and
-    /// [`CONTACT_COST`] per pair in contact when the list was built
-    /// ([`NeighborList::touching`]), each pair counted in the block of its i.
+    /// pairs), balanced by cost ([`balanced_bounds`]): [`GRAIN_COST`] per grain, 1 per pair
+    /// apart and [`CONTACT_COST`] per pair in contact when the list was built
+    /// ([`NeighborList::touching`]), each pair counted in the block of its i but for the
+    /// pairs between blocks (phase 1's).
     fn new(nl: &NeighborList, n: usize, blocks: usize, min_pairs: usize) -> SweepPlan {
         let pairs = &nl.pairs;
         let blocks_made = if pairs.len() < min_pairs {
@@ -756,39 +759,26 @@ impl SweepPlan {
         } else {
             blocks.max(1)
         };
-        // Cumulative cost before each grain.
-        let mut cost = vec![0u64; n + 1];
-        for (k, p) in pairs.iter().enumerate() {
-            let c = if nl.touching.get(k) == Some(&true) {
+        let weight = |k: usize| {
+            if nl.touching.get(k) == Some(&true) {
                 CONTACT_COST
             } else {
                 1
-            };
-            cost[p[0] as usize + 1] += c;
-        }
-        for i in 0..n {
-            cost[i + 1] += cost[i] + GRAIN_COST;
-        }
-        let mut bounds = vec![(0, 0)];
-        for s in 1..blocks_made {
-            let target = cost[n] * s as u64 / blocks_made as u64;
-            let g = cost.partition_point(|&c| c < target).min(n);
-            if g > bounds.last().unwrap().0 && g < n {
-                let k = pairs.partition_point(|p| (p[0] as usize) < g);
-                bounds.push((g, k));
             }
-        }
-        bounds.push((n, pairs.len()));
-        let mut cross = Vec::new();
-        for w in bounds.windows(2) {
-            let g1 = w[1].0;
-            let block = w[0].1..w[1].1;
-            cross.extend(
-                block
-                    .filter(|&k| pairs[k][1] as usize >= g1)
-                    .map(|k| k as u32),
-            );
-        }
+        };
+        // Balanced once with every pair in the block of its i, then again without the pairs
+        // between those blocks, which phase 1 computes apart, shared among the threads.
+        let first = balanced_bounds(pairs, n, blocks_made, weight);
+        let apart = cross_pairs(pairs, &first);
+        let mut apart_iter = apart.iter().peekable();
+        let bounds = balanced_bounds(pairs, n, blocks_made, |k| {
+            if apart_iter.next_if(|&&a| a as usize == k).is_some() {
+                0
+            } else {
+                weight(k)
+            }
+        });
+        let cross = cross_pairs(pairs, &bounds);
         let cross_chunks = (0..=blocks_made)
             .map(|c| c * cross.len() / blocks_made)
             .collect();
@@ -804,6 +794,55 @@ impl SweepPlan {
     fn is_for(&self, nl: &NeighborList, blocks: usize) -> bool {
         self.made_for == Some((nl.builds, nl.pairs.len(), blocks))
     }
+}
+
+/// Block boundaries (first grain, first pair) of `n` grains in `blocks` blocks of equal
+/// cost, ending with (n, pairs.len()): [`GRAIN_COST`] per grain and `weight(k)` per pair k
+/// (called once per pair, in the list's order), counted in the block of its i. The first
+/// block is made longer by [`FIRST_BLOCK_EXTRA`] percent of a block: the calling thread
+/// sweeps it, and of the two ways to finish apart, the caller waiting (rayon lets a waiting
+/// thread sleep, and waking it took tens of µs here) costs more than the others' threads
+/// polling for a few µs ([`ThreadsAwake`]).
+fn balanced_bounds(
+    pairs: &[[u32; 2]],
+    n: usize,
+    blocks: usize,
+    mut weight: impl FnMut(usize) -> u64,
+) -> Vec<(usize, usize)> {
+    // Cumulative cost before each grain.
+    let mut cost = vec![0u64; n + 1];
+    for (k, p) in pairs.iter().enumerate() {
+        cost[p[0] as usize + 1] += weight(k);
+    }
+    for i in 0..n {
+        cost[i + 1] += cost[i] + GRAIN_COST;
+    }
+    let mut bounds = vec![(0, 0)];
+    for s in 1..blocks as u64 {
+        let target = cost[n] * (100 * s + FIRST_BLOCK_EXTRA) / (100 * blocks as u64);
+        let g = cost.partition_point(|&c| c < target).min(n);
+        if g > bounds.last().unwrap().0 && g < n {
+            let k = pairs.partition_point(|p| (p[0] as usize) < g);
+            bounds.push((g, k));
+        }
+    }
+    bounds.push((n, pairs.len()));
+    bounds
+}
+
+/// The pairs (list indices, in order) whose j lies beyond the block of their i.
+fn cross_pairs(pairs: &[[u32; 2]], bounds: &[(usize, usize)]) -> Vec<u32> {
+    let mut cross = Vec::new();
+    for w in bounds.windows(2) {
+        let g1 = w[1].0;
+        let block = w[0].1..w[1].1;
+        cross.extend(
+            block
+                .filter(|&k| pairs[k][1] as usize >= g1)
+                .map(|k| k as u32),
+        );
+    }
+    cross
 }
 
 /// [`min_image`] of a y-difference, bit for bit, without its `round` call (a libm call on
@@ -910,7 +949,8 @@ mod tests {
     }
 
     /// The plan's blocks cover the grains in order, balanced by cost (contacts weigh
-    /// [`CONTACT_COST`], other pairs 1, grains [`GRAIN_COST`]), and its cross pairs are
+    /// [`CONTACT_COST`], other pairs 1, grains [`GRAIN_COST`], the first block
+    /// [`FIRST_BLOCK_EXTRA`] % more), and its cross pairs are
     /// exactly the pairs whose j lies beyond the block of their i, split in equal chunks.
     #[test]
     fn the_sweep_plan_balances_blocks_by_contacts_and_lists_the_pairs_between_them() {
@@ -919,9 +959,11 @@ mod tests {
         nl.pairs = (0..99).map(|i| [i, i + 1]).collect();
         nl.touching = (0..99).map(|i| i < 50).collect();
         let plan = SweepPlan::new(&nl, 100, 2, 1);
-        // Cost before grain g < 51: (GRAIN_COST + CONTACT_COST) g = 7 g, of 499 in all.
-        assert_eq!(plan.bounds, vec![(0, 0), (36, 36), (100, 99)]);
-        assert_eq!(plan.cross, vec![35]);
+        // Cost before grain g ≤ 50: (GRAIN_COST + CONTACT_COST) g = 7 g, of 499 in all; the
+        // first block's target is 51.5 % of it (FIRST_BLOCK_EXTRA): 256, reached at grain 37.
+        // Without the pair (36, 37) between the blocks: 494, target 254, cost[37] = 254.
+        assert_eq!(plan.bounds, vec![(0, 0), (37, 37), (100, 99)]);
+        assert_eq!(plan.cross, vec![36]);
         let mut s = pile();
         s.advance(1500).unwrap();
         let n = s.p.len();
