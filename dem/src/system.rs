@@ -672,6 +672,9 @@ impl Block<'_> {
 /// five swept both blocks on one thread (docs/benchmarks.md, "Two threads after the sweep").
 /// The cost: the other threads spin on their cores for the duration of `advance`.
 ///
+/// Not for a caller outside the pool (a test's thread): it would wait for the pool anyway,
+/// and the polling threads would take the cores of other tests' threads.
+///
 /// A thread idle for longer than [`SPIN`] (far more than a step's gaps: the caller is busy
 /// elsewhere, e.g. a test thread's own work) naps [`NAP`] between polls, so as not to take a
 /// core from other work for long.
@@ -689,8 +692,9 @@ impl ThreadsAwake {
         use std::sync::atomic::{AtomicBool, Ordering};
         use std::time::Instant;
         let done = std::sync::Arc::new(AtomicBool::new(false));
-        if rayon::current_num_threads() > 1 {
-            let caller = rayon::current_thread_index();
+        // Only for a caller inside the pool (cfddem runs its commands in `pool.install`).
+        let caller = rayon::current_thread_index();
+        if caller.is_some() && rayon::current_num_threads() > 1 {
             let flag = done.clone();
             // Every thread of the pool runs this once; the caller's own copy returns at once
             // (it would otherwise poll until itself set the flag).
