@@ -9,7 +9,8 @@
 //! 5. `final_integrate`: v ← v + Δt/2 F/m, ω ← ω + Δt/2 T/I, and the NaN guard.
 //!
 //! Every parallel stage writes only to its own slots, so the result does not depend on the
-//! number of threads.
+//! number of threads. While [`System::advance`] steps, the pool's other threads poll for
+//! work instead of sleeping between the stages ([`ThreadsAwake`]).
 use crate::contact::{
     Body, ContactLaw, History, NormalModel, PairForce, RollingModel, TangentialModel, V3,
 };
@@ -109,6 +110,8 @@ pub struct System<N, T, R> {
     /// Blocks of the force sweep: one per thread (None), or this many (tests of the sweep's
     /// independence of its blocks).
     blocks: Option<usize>,
+    /// The blocks of the force sweep for the current list.
+    plan: SweepPlan,
 }
 
 impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
@@ -134,6 +137,7 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
             packed: Vec::new(),
             forces_valid: false,
             blocks: None,
+            plan: SweepPlan::default(),
         }
     }
 
@@ -141,6 +145,7 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
     pub fn retain(&mut self, keep: &[bool]) {
         self.p.retain(keep);
         self.nl = NeighborList::new(self.nl.skin);
+        self.plan = SweepPlan::default();
         self.wall_hist = vec![History::default(); self.p.len() * self.scene.walls.len().max(1)];
         self.wall_bridge = vec![false; self.wall_hist.len()];
         self.forces_valid = false;
@@ -174,6 +179,7 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
             self.compute_forces(false)?;
             self.forces_valid = true;
         }
+        let _awake = ThreadsAwake::new();
         for _ in 0..n {
             let moved = self.initial_integrate();
             self.neighbors(moved);
@@ -235,17 +241,23 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
 
     /// Stages 3 to 5: pair forces and the per-grain gather with walls and gravity, then (if
     /// `kick`) the second half kick and its guards, in one sweep over the grains in index
-    /// order ([`Block`]). The guards: a NaN or infinite position or velocity
-    /// ([`Error::NonFinite`]), a grain through an active wall ([`Error::Escaped`]); the
-    /// lowest such grain is named.
+    /// order ([`Block`]), in two parallel phases over the [`SweepPlan`] of the list (made
+    /// at its first step after each build): phase 1 computes the pairs that join two blocks
+    /// (the plan's list of them, in equal chunks), phase 2 sweeps the blocks, which the plan
+    /// balances by cost (pairs in contact weigh most). The guards: a NaN or infinite
+    /// position or velocity ([`Error::NonFinite`]), a grain through an active wall
+    /// ([`Error::Escaped`]); the lowest such grain is named.
     fn compute_forces(&mut self, kick: bool) -> Result<()> {
         let nw = self.scene.walls.len().max(1);
         let nl = &mut self.nl;
         let p = &mut self.p;
-        let bounds = match self.blocks {
-            Some(b) => block_bounds(&nl.pairs, p.len(), b, 1),
-            None => block_bounds(&nl.pairs, p.len(), rayon::current_num_threads(), 4096),
-        };
+        let blocks = self.blocks.unwrap_or_else(rayon::current_num_threads);
+        let min_pairs = if self.blocks.is_some() { 1 } else { 4096 };
+        if !self.plan.is_for(nl, blocks) {
+            self.plan = SweepPlan::new(nl, p.len(), blocks, min_pairs);
+        }
+        let plan = &self.plan;
+        let bounds = &plan.bounds[..];
         let ctx = SweepContext {
             law: &self.law,
             g: &self.packed,
@@ -254,25 +266,31 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
             walls: &self.scene.walls,
             gravity: self.scene.gravity,
         };
-        // Phase 1: the pairs that join two blocks, each computed once by the block of its i.
-        if bounds.len() > 2 {
-            let mut chunks = Vec::with_capacity(bounds.len() - 1);
+        // Phase 1: the pairs that join two blocks, in chunks of equal length (each chunk
+        // takes the slots of the list from the previous chunk's end to its last pair).
+        if !plan.cross.is_empty() {
+            let mut chunks = Vec::with_capacity(plan.cross_chunks.len() - 1);
             let (mut hist, mut bridge) = (&mut nl.hist[..], &mut nl.bridge[..]);
             let mut forces = &mut nl.forces[..];
-            for w in bounds.windows(2) {
-                let len = w[1].1 - w[0].1;
-                let (h, rest) = hist.split_at_mut(len);
-                let (b, rest_b) = bridge.split_at_mut(len);
-                let (f, rest_f) = forces.split_at_mut(len);
+            let mut k0 = 0;
+            for c in plan.cross_chunks.windows(2) {
+                let cross = &plan.cross[c[0]..c[1]];
+                // Slots k0..k1 of the list, k1 past the chunk's last pair.
+                let k1 = cross.last().map_or(k0, |&k| k as usize + 1);
+                let (h, rest) = std::mem::take(&mut hist).split_at_mut(k1 - k0);
+                let (b, rest_b) = std::mem::take(&mut bridge).split_at_mut(k1 - k0);
+                let (f, rest_f) = std::mem::take(&mut forces).split_at_mut(k1 - k0);
                 (hist, bridge, forces) = (rest, rest_b, rest_f);
-                chunks.push((w[0].1, w[1], h, b, f));
+                chunks.push((k0, cross, h, b, f));
+                k0 = k1;
             }
             let pairs = &nl.pairs;
-            chunks.into_par_iter().for_each(|(k0, (g1, k1), h, b, f)| {
-                for (k, ij) in pairs[k0..k1].iter().enumerate() {
-                    if ij[1] as usize >= g1 {
-                        f[k] = ctx.pair(ij, &mut h[k], &mut b[k]).unwrap_or_default();
-                    }
+            chunks.into_par_iter().for_each(|(k0, cross, h, b, f)| {
+                for &k in cross {
+                    let (k, s) = (k as usize, k as usize - k0);
+                    f[s] = ctx
+                        .pair(&pairs[k], &mut h[s], &mut b[s])
+                        .unwrap_or_default();
                 }
             });
         }
@@ -428,6 +446,7 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
             packed: Vec::new(),
             forces_valid: ck.u64("forces_valid")? != 0,
             blocks: None,
+            plan: SweepPlan::default(),
             p,
         })
     }
@@ -644,29 +663,190 @@ impl Block<'_> {
     }
 }
 
-/// Block boundaries (first grain, first pair) for `threads` threads, balanced by pair
-/// count, ending with (n, pairs.len()); one block for fewer than `min_pairs` pairs.
-fn block_bounds(
-    pairs: &[[u32; 2]],
-    n: usize,
-    threads: usize,
-    min_pairs: usize,
-) -> Vec<(usize, usize)> {
-    let blocks = if pairs.len() < min_pairs {
-        1
-    } else {
-        threads.max(1)
-    };
-    let mut b = vec![(0, 0)];
-    for s in 1..blocks {
-        let g = pairs[s * pairs.len() / blocks][0] as usize;
-        let k = pairs.partition_point(|p| (p[0] as usize) < g);
-        if g > b.last().unwrap().0 {
-            b.push((g, k));
+/// While alive, the pool's other threads poll for work ([`rayon::yield_now`]) instead of
+/// going to sleep when idle: the steps of [`System::advance`].
+///
+/// A step has three parallel regions (first pass, pairs between blocks, sweep), 0.02–0.3 ms
+/// each on a small system. rayon parks an idle thread after a few tens of µs, and waking it
+/// took longer than a region on this project's virtual machine: at two threads one step in
+/// five swept both blocks on one thread (docs/benchmarks.md, "Two threads after the sweep").
+/// The cost: the other threads spin on their cores for the duration of `advance`.
+///
+/// Not for a caller outside the pool (a test's thread): it would wait for the pool anyway,
+/// and the polling threads would take the cores of other tests' threads.
+///
+/// A thread idle for longer than [`SPIN`] (far more than a step's gaps: the caller is busy
+/// elsewhere, e.g. a test thread's own work) naps [`NAP`] between polls, so as not to take a
+/// core from other work for long.
+struct ThreadsAwake {
+    done: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
+
+/// See [`ThreadsAwake`].
+const SPIN: std::time::Duration = std::time::Duration::from_millis(1);
+/// See [`ThreadsAwake`].
+const NAP: std::time::Duration = std::time::Duration::from_micros(50);
+
+impl ThreadsAwake {
+    fn new() -> ThreadsAwake {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        use std::time::Instant;
+        let done = std::sync::Arc::new(AtomicBool::new(false));
+        // Only for a caller inside the pool (cfddem runs its commands in `pool.install`).
+        let caller = rayon::current_thread_index();
+        if caller.is_some() && rayon::current_num_threads() > 1 {
+            let flag = done.clone();
+            // Every thread of the pool runs this once; the caller's own copy returns at once
+            // (it would otherwise poll until itself set the flag).
+            rayon::spawn_broadcast(move |ctx| {
+                if Some(ctx.index()) == caller {
+                    return;
+                }
+                let mut idle_since = None;
+                while !flag.load(Ordering::Acquire) {
+                    if rayon::yield_now() == Some(rayon::Yield::Executed) {
+                        idle_since = None;
+                    } else if idle_since.get_or_insert_with(Instant::now).elapsed() < SPIN {
+                        std::hint::spin_loop();
+                    } else {
+                        std::thread::sleep(NAP);
+                    }
+                }
+            });
+        }
+        ThreadsAwake { done }
+    }
+}
+
+impl Drop for ThreadsAwake {
+    fn drop(&mut self) {
+        self.done.store(true, std::sync::atomic::Ordering::Release);
+    }
+}
+
+/// The force sweep's division of the grains into blocks ([`Block`]) and the pairs that join
+/// two blocks, made once per build of the list (and number of blocks): they change with
+/// the list only.
+#[derive(Debug, Default)]
+struct SweepPlan {
+    /// The build of the list ([`NeighborList::builds`]), its length and the number of
+    /// blocks asked for.
+    made_for: Option<(usize, usize, usize)>,
+    /// Block boundaries (first grain, first pair), ending with (n, pairs.len()).
+    bounds: Vec<(usize, usize)>,
+    /// The pairs (list indices) whose j lies beyond the block of their i, in list order:
+    /// phase 1 of [`System::compute_forces`] computes them before the blocks' sweeps.
+    cross: Vec<u32>,
+    /// Phase 1's chunks of `cross`, as many as blocks and of (nearly) equal length: chunk c
+    /// is `cross[cross_chunks[c]..cross_chunks[c + 1]]`.
+    cross_chunks: Vec<usize>,
+}
+
+/// The cost of a grain's sweep (gravity, walls, kick and guards) and of a pair in contact,
+/// in units of a listed pair apart (its distance test), to balance the blocks: the pairs in
+/// contact are the sweep's main cost (the contact law).
+const GRAIN_COST: u64 = 2;
+const CONTACT_COST: u64 = 5;
+/// See [`balanced_bounds`].
+const FIRST_BLOCK_EXTRA: u64 = 3;
+
+impl SweepPlan {
+    /// The plan of `nl` (of `n` grains) in `blocks` blocks (one for fewer than `min_pairs`
+    /// pairs), balanced by cost ([`balanced_bounds`]): [`GRAIN_COST`] per grain, 1 per pair
+    /// apart and [`CONTACT_COST`] per pair in contact when the list was built
+    /// ([`NeighborList::touching`]), each pair counted in the block of its i but for the
+    /// pairs between blocks (phase 1's).
+    fn new(nl: &NeighborList, n: usize, blocks: usize, min_pairs: usize) -> SweepPlan {
+        let pairs = &nl.pairs;
+        let blocks_made = if pairs.len() < min_pairs {
+            1
+        } else {
+            blocks.max(1)
+        };
+        let weight = |k: usize| {
+            if nl.touching.get(k) == Some(&true) {
+                CONTACT_COST
+            } else {
+                1
+            }
+        };
+        // Balanced once with every pair in the block of its i, then again without the pairs
+        // between those blocks, which phase 1 computes apart, shared among the threads.
+        let first = balanced_bounds(pairs, n, blocks_made, weight);
+        let apart = cross_pairs(pairs, &first);
+        let mut apart_iter = apart.iter().peekable();
+        let bounds = balanced_bounds(pairs, n, blocks_made, |k| {
+            if apart_iter.next_if(|&&a| a as usize == k).is_some() {
+                0
+            } else {
+                weight(k)
+            }
+        });
+        let cross = cross_pairs(pairs, &bounds);
+        let cross_chunks = (0..=blocks_made)
+            .map(|c| c * cross.len() / blocks_made)
+            .collect();
+        SweepPlan {
+            made_for: Some((nl.builds, pairs.len(), blocks)),
+            bounds,
+            cross,
+            cross_chunks,
         }
     }
-    b.push((n, pairs.len()));
-    b
+
+    /// Whether this is the plan of the current build of `nl` in `blocks` blocks.
+    fn is_for(&self, nl: &NeighborList, blocks: usize) -> bool {
+        self.made_for == Some((nl.builds, nl.pairs.len(), blocks))
+    }
+}
+
+/// Block boundaries (first grain, first pair) of `n` grains in `blocks` blocks of equal
+/// cost, ending with (n, pairs.len()): [`GRAIN_COST`] per grain and `weight(k)` per pair k
+/// (called once per pair, in the list's order), counted in the block of its i. The first
+/// block is made longer by [`FIRST_BLOCK_EXTRA`] percent of a block: the calling thread
+/// sweeps it, and of the two ways to finish apart, the caller waiting (rayon lets a waiting
+/// thread sleep, and waking it took tens of µs here) costs more than the others' threads
+/// polling for a few µs ([`ThreadsAwake`]).
+fn balanced_bounds(
+    pairs: &[[u32; 2]],
+    n: usize,
+    blocks: usize,
+    mut weight: impl FnMut(usize) -> u64,
+) -> Vec<(usize, usize)> {
+    // Cumulative cost before each grain.
+    let mut cost = vec![0u64; n + 1];
+    for (k, p) in pairs.iter().enumerate() {
+        cost[p[0] as usize + 1] += weight(k);
+    }
+    for i in 0..n {
+        cost[i + 1] += cost[i] + GRAIN_COST;
+    }
+    let mut bounds = vec![(0, 0)];
+    for s in 1..blocks as u64 {
+        let target = cost[n] * (100 * s + FIRST_BLOCK_EXTRA) / (100 * blocks as u64);
+        let g = cost.partition_point(|&c| c < target).min(n);
+        if g > bounds.last().unwrap().0 && g < n {
+            let k = pairs.partition_point(|p| (p[0] as usize) < g);
+            bounds.push((g, k));
+        }
+    }
+    bounds.push((n, pairs.len()));
+    bounds
+}
+
+/// The pairs (list indices, in order) whose j lies beyond the block of their i.
+fn cross_pairs(pairs: &[[u32; 2]], bounds: &[(usize, usize)]) -> Vec<u32> {
+    let mut cross = Vec::new();
+    for w in bounds.windows(2) {
+        let g1 = w[1].0;
+        let block = w[0].1..w[1].1;
+        cross.extend(
+            block
+                .filter(|&k| pairs[k][1] as usize >= g1)
+                .map(|k| k as u32),
+        );
+    }
+    cross
 }
 
 /// [`min_image`] of a y-difference, bit for bit, without its `round` call (a libm call on
@@ -769,6 +949,52 @@ mod tests {
         let one = run(1);
         for blocks in [2, 3, 7, 40] {
             assert_eq!(run(blocks), one, "{blocks} blocks");
+        }
+    }
+
+    /// The plan's blocks cover the grains in order, balanced by cost (contacts weigh
+    /// [`CONTACT_COST`], other pairs 1, grains [`GRAIN_COST`], the first block
+    /// [`FIRST_BLOCK_EXTRA`] % more), and its cross pairs are
+    /// exactly the pairs whose j lies beyond the block of their i, split in equal chunks.
+    #[test]
+    fn the_sweep_plan_balances_blocks_by_contacts_and_lists_the_pairs_between_them() {
+        // A chain of 100 grains, the pairs (i, i + 1) touching in its first half.
+        let mut nl = NeighborList::new(1e-4);
+        nl.pairs = (0..99).map(|i| [i, i + 1]).collect();
+        nl.touching = (0..99).map(|i| i < 50).collect();
+        let plan = SweepPlan::new(&nl, 100, 2, 1);
+        // Cost before grain g ≤ 50: (GRAIN_COST + CONTACT_COST) g = 7 g, of 499 in all; the
+        // first block's target is 51.5 % of it (FIRST_BLOCK_EXTRA): 256, reached at grain 37.
+        // Without the pair (36, 37) between the blocks: 494, target 254, cost[37] = 254.
+        assert_eq!(plan.bounds, vec![(0, 0), (37, 37), (100, 99)]);
+        assert_eq!(plan.cross, vec![36]);
+        let mut s = pile();
+        s.advance(1500).unwrap();
+        let n = s.p.len();
+        for blocks in [1, 2, 3, 7, 40] {
+            let plan = SweepPlan::new(&s.nl, n, blocks, 1);
+            let pairs = &s.nl.pairs;
+            let b = &plan.bounds;
+            assert_eq!((b[0], b[b.len() - 1]), ((0, 0), (n, pairs.len())));
+            assert!(b.len() - 1 <= blocks && b.windows(2).all(|w| w[0].0 < w[1].0));
+            for &(g, k) in b {
+                assert_eq!(k, pairs.partition_point(|p| (p[0] as usize) < g));
+            }
+            let beyond = |k: usize| {
+                let i = pairs[k][0] as usize;
+                let end = b.iter().find(|(g, _)| *g > i).unwrap().0;
+                pairs[k][1] as usize >= end
+            };
+            let cross: Vec<u32> = (0..pairs.len())
+                .filter(|&k| beyond(k))
+                .map(|k| k as u32)
+                .collect();
+            assert_eq!(plan.cross, cross, "{blocks} blocks");
+            let c = &plan.cross_chunks;
+            assert_eq!((c[0], c[c.len() - 1]), (0, cross.len()));
+            assert!(c
+                .windows(2)
+                .all(|w| w[1] - w[0] <= cross.len().div_ceil(blocks)));
         }
     }
 
