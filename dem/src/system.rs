@@ -10,7 +10,7 @@
 //!
 //! Every parallel stage writes only to its own slots, so the result does not depend on the
 //! number of threads. While [`System::advance`] steps, the pool's other threads poll for
-//! work instead of sleeping between the stages ([`ThreadsAwake`]).
+//! work instead of sleeping between the stages (`ThreadsAwake` below).
 use crate::contact::{
     Body, ContactLaw, History, NormalModel, PairForce, RollingModel, TangentialModel, V3,
 };
