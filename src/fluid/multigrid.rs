@@ -71,6 +71,10 @@ pub const MAX_ITERATIONS: usize = 500;
 pub type Position = (u8, usize, usize);
 
 /// One level: its matrix (compressed rows, both triangles) and the way to the next coarser.
+///
+/// Invariant (set by [`Level::from_pairs`], which the unchecked kernels rely on): `row_ptr`
+/// holds n + 1 non-decreasing offsets ending at `col.len()` = `val.len()`, every column is
+/// below n, `diag[r]` lies in row r, and `b`, `x`, `lower`, `inv_diag` hold n values.
 struct Level {
     n: usize,
     row_ptr: Vec<usize>,
@@ -88,6 +92,8 @@ struct Level {
     /// Work: right-hand side and solution.
     b: Vec<f64>,
     x: Vec<f64>,
+    /// Work: the numerators b_r − Σ_{c<r} a_rc x_c of the last [`Level::sweep_from_zero`].
+    lower: Vec<f64>,
     /// The rigid-mode prolongation to the next level ([`Multigrid::with_rigid_modes`]);
     /// `None`: the piecewise-constant one of `agg` and `galerkin`.
     rigid: Option<Box<Rigid>>,
@@ -98,6 +104,9 @@ struct Level {
 impl Level {
     /// A level with the pattern `pairs` (row, col), sorted and unique.
     fn from_pairs(n: usize, pairs: &[(usize, usize)]) -> Result<Level, String> {
+        if let Some(&(r, c)) = pairs.iter().find(|&&(r, c)| r >= n || c >= n) {
+            return Err(format!("entry ({r}, {c}) outside {n} unknowns"));
+        }
         let mut row_ptr = vec![0; n + 1];
         for &(r, _) in pairs {
             row_ptr[r + 1] += 1;
@@ -125,6 +134,7 @@ impl Level {
             galerkin: Vec::new(),
             b: vec![0.0; n],
             x: vec![0.0; n],
+            lower: vec![0.0; n],
             rigid: None,
             kwork: Vec::new(),
         })
@@ -148,71 +158,161 @@ impl Level {
             .map(|j| range.start + j)
     }
 
-    /// y = A x.
+    /// y = A x: each y_r the sum of its row's products in column order, from −0 like
+    /// `Iterator::sum` (whose bits it reproduces), [`ROWS`] rows at a time.
     fn apply(&self, x: &[f64], y: &mut [f64]) {
-        for (r, y) in y.iter_mut().enumerate() {
-            let range = self.row_ptr[r]..self.row_ptr[r + 1];
-            *y = self.col[range.clone()]
-                .iter()
-                .zip(&self.val[range])
-                .map(|(&c, &v)| v * x[c as usize])
-                .sum();
-        }
+        self.product::<false>(x, y);
     }
 
-    /// One Gauss–Seidel relaxation of row r of A x = b in place.
+    /// y = A x as [`Level::apply`], returning xᵀ y summed in row order from −0 (the bits of
+    /// `dot(x, y)` afterwards, without the second pass).
+    fn apply_dot(&self, x: &[f64], y: &mut [f64]) -> f64 {
+        self.product::<true>(x, y)
+    }
+
+    /// y = A x, and xᵀ y if `DOT` (else 0).
     #[inline(always)]
-    fn relax(&mut self, r: usize) {
-        let (s, e) = (self.row_ptr[r], self.row_ptr[r + 1]);
-        let mut acc = self.b[r];
-        for (&c, &v) in self.col[s..e].iter().zip(&self.val[s..e]) {
-            acc -= v * self.x[c as usize];
+    fn product<const DOT: bool>(&self, x: &[f64], y: &mut [f64]) -> f64 {
+        let n = self.n;
+        assert!(x.len() == n && y.len() == n, "vectors of {n} values");
+        let (m, p) = (self.mat(), &self.row_ptr[..=n]);
+        let mut xy = -0.0;
+        let mut r = 0;
+        let mut store = |r: usize, acc: &[f64]| {
+            for (i, &a) in acc.iter().enumerate() {
+                y[r + i] = a;
+                if DOT {
+                    xy += x[r + i] * a;
+                }
+            }
+        };
+        while r + ROWS <= n {
+            let s = std::array::from_fn(|i| p[r + i]);
+            let e = std::array::from_fn(|i| p[r + i + 1]);
+            // SAFETY: row ranges of `self.mat()`, x.len() = n (asserted).
+            let acc = unsafe { m.chains::<ROWS, false>(s, e, x, [-0.0; ROWS]) };
+            store(r, &acc);
+            r += ROWS;
         }
-        self.x[r] += acc * self.inv_diag[r];
+        for r in r..n {
+            // SAFETY: as above.
+            let acc = unsafe { m.chains::<1, false>([p[r]], [p[r + 1]], x, [-0.0]) };
+            store(r, &acc);
+        }
+        xy
     }
 
     /// The forward Gauss–Seidel sweep from x = 0, which every cycle starts with: the
     /// columns right of the diagonal (and the diagonal) still multiply zeros, so only the
-    /// strict lower triangle is visited, x_r = (b_r − Σ_{c<r} a_rc x_c)/a_rr. The sum is that
-    /// of [`Level::relax`] without its exact zero terms, so the result is the same bit for
-    /// bit, at about half the work.
+    /// strict lower triangle is visited, x_r = (b_r − Σ_{c<r} a_rc x_c)/a_rr, the sum in
+    /// column order (that of a full Gauss–Seidel relaxation without its exact zero terms: the
+    /// same bits at about half the work). The numerators b_r − Σ_{c<r} a_rc x_c are kept in
+    /// `lower` for [`Level::restrict_residual`]. The newest value x_{r−1}, the last lower
+    /// term of row r on a grid, is taken from a register instead of reloaded from its store,
+    /// which is on the sweep's critical path.
     fn sweep_from_zero(&mut self) {
-        for r in 0..self.n {
-            let (s, d) = (self.row_ptr[r], self.diag[r]);
-            let mut acc = self.b[r];
-            for (&c, &v) in self.col[s..d].iter().zip(&self.val[s..d]) {
-                acc -= v * self.x[c as usize];
+        let n = self.n;
+        let m = CsrRef {
+            ptr: &self.row_ptr[..=n],
+            col: &self.col,
+            val: &self.val,
+        };
+        let (b, diag, inv) = (&self.b[..n], &self.diag[..n], &self.inv_diag[..n]);
+        let (x, lower) = (&mut self.x[..n], &mut self.lower[..n]);
+        let mut newest = 0.0;
+        for r in 0..n {
+            let (s, d) = (m.ptr[r], diag[r]);
+            let last = if d > s && m.col[d - 1] as usize + 1 == r {
+                d - 1
+            } else {
+                d
+            };
+            // SAFETY: s ≤ last ≤ d lie in row r of `self.mat()`, x.len() = n.
+            let mut acc = unsafe { m.chains::<1, true>([s], [last], x, [b[r]])[0] };
+            if last < d {
+                acc -= m.val[last] * newest;
             }
-            self.x[r] = acc * self.inv_diag[r];
+            lower[r] = acc;
+            newest = acc * inv[r];
+            x[r] = newest;
         }
     }
 
-    /// One Gauss–Seidel sweep over the rows, in order or (`backward`) in reverse.
-    fn sweep(&mut self, backward: bool) {
-        if backward {
-            for r in (0..self.n).rev() {
-                self.relax(r);
+    /// One backward Gauss–Seidel sweep (rows in reverse), x_r += (b_r − Σ_c a_rc x_c)/a_rr
+    /// with the sum in column order. The terms up to the diagonal multiply values the sweep
+    /// has not reached, so only the part from column r + 1 on waits for the newest value
+    /// x_{r+1}, which (as in [`Level::sweep_from_zero`]) comes from a register.
+    fn sweep_backward(&mut self) {
+        let n = self.n;
+        let m = CsrRef {
+            ptr: &self.row_ptr[..=n],
+            col: &self.col,
+            val: &self.val,
+        };
+        let (b, diag, inv) = (&self.b[..n], &self.diag[..n], &self.inv_diag[..n]);
+        let x = &mut self.x[..n];
+        let mut newest = 0.0;
+        for r in (0..n).rev() {
+            let (s, d, e) = (m.ptr[r], diag[r], m.ptr[r + 1]);
+            // SAFETY: s ≤ d < e lie in row r of `self.mat()`, x.len() = n.
+            let mut acc = unsafe { m.chains::<1, true>([s], [d + 1], x, [b[r]])[0] };
+            let mut j = d + 1;
+            if j < e && m.col[j] as usize == r + 1 {
+                acc -= m.val[j] * newest;
+                j += 1;
             }
-        } else {
-            for r in 0..self.n {
-                self.relax(r);
-            }
+            // SAFETY: j ≤ e, as above.
+            acc = unsafe { m.chains::<1, true>([j], [e], x, [acc])[0] };
+            newest = x[r] + acc * inv[r];
+            x[r] = newest;
         }
     }
 
-    /// The restriction of the residual, Pᵀ (b − A x), added into `coarse_b` (zeroed first).
+    /// The restriction of the residual, Pᵀ (b − A x), into `coarse_b`, right after
+    /// [`Level::sweep_from_zero`]: row r's residual b_r − Σ_c a_rc x_c in column order
+    /// begins with the sweep's numerator (`lower`: the terms c < r on the same x), so only the
+    /// diagonal and upper terms are added, [`ROWS`] rows at a time. The sums into each
+    /// aggregate are made in row order from 0 (a run of rows of one aggregate in a register).
     fn restrict_residual(&self, coarse_b: &mut [f64]) {
+        let n = self.n;
         coarse_b.iter_mut().for_each(|b| *b = 0.0);
-        for r in 0..self.n {
-            let (s, e) = (self.row_ptr[r], self.row_ptr[r + 1]);
-            let mut acc = self.b[r];
-            for (&c, &v) in self.col[s..e].iter().zip(&self.val[s..e]) {
-                acc -= v * self.x[c as usize];
+        let (m, x) = (self.mat(), &self.x[..n]);
+        let (diag, lower, agg) = (&self.diag[..n], &self.lower[..n], &self.agg[..n]);
+        // The aggregate being summed and its partial sum.
+        let (mut open, mut sum) = (agg[0], coarse_b[agg[0]]);
+        let mut add = |r: usize, acc: &[f64]| {
+            for (i, &a) in acc.iter().enumerate() {
+                let g = agg[r + i];
+                if g != open {
+                    coarse_b[open] = sum;
+                    (open, sum) = (g, coarse_b[g]);
+                }
+                sum += a;
             }
-            coarse_b[self.agg[r]] += acc;
+        };
+        let mut r = 0;
+        while r + ROWS <= n {
+            let s = std::array::from_fn(|i| diag[r + i]);
+            let e = std::array::from_fn(|i| m.ptr[r + i + 1]);
+            let a0 = std::array::from_fn(|i| lower[r + i]);
+            // SAFETY: from each diagonal to its row's end in `self.mat()`, x.len() = n.
+            let acc = unsafe { m.chains::<ROWS, true>(s, e, x, a0) };
+            add(r, &acc);
+            r += ROWS;
         }
+        for r in r..n {
+            // SAFETY: as above.
+            let acc = unsafe { m.chains::<1, true>([diag[r]], [m.ptr[r + 1]], x, [lower[r]]) };
+            add(r, &acc);
+        }
+        coarse_b[open] = sum;
     }
 }
+
+/// Rows the row-independent kernels ([`Level::apply`], [`Level::restrict_residual`]) sum at
+/// once: each row's sum is one chain of dependent additions (4 cycles each), so their
+/// interleaving, not the arithmetic, sets the speed.
+const ROWS: usize = 4;
 
 /// A borrowed matrix in compressed rows.
 #[derive(Clone, Copy)]
@@ -220,6 +320,50 @@ struct CsrRef<'a> {
     ptr: &'a [usize],
     col: &'a [u32],
     val: &'a [f64],
+}
+
+impl CsrRef<'_> {
+    /// The R sums acc_i ∓ Σ_{j ∈ s_i..e_i} val_j x_{col_j} (`SUB`: subtracted), each in its
+    /// own order j = s_i, s_i + 1, … (the bits of the plain loop), interleaved term by term
+    /// so that the rows' chains of dependent additions overlap.
+    ///
+    /// # Safety
+    /// s_i ≤ e_i ≤ `val.len()` = `col.len()`, and every column in those ranges is below
+    /// `x.len()`.
+    #[inline(always)]
+    unsafe fn chains<const R: usize, const SUB: bool>(
+        &self,
+        s: [usize; R],
+        e: [usize; R],
+        x: &[f64],
+        mut acc: [f64; R],
+    ) -> [f64; R] {
+        let term = |j: usize| {
+            debug_assert!(j < self.val.len() && j < self.col.len());
+            // SAFETY: j < val.len() = col.len() (the caller's ranges).
+            let (c, v) = unsafe { (*self.col.get_unchecked(j) as usize, *self.val.get_unchecked(j)) };
+            debug_assert!(c < x.len());
+            // SAFETY: the caller's columns are below x.len().
+            v * unsafe { *x.get_unchecked(c) }
+        };
+        let add = |a: f64, t: f64| if SUB { a - t } else { a + t };
+        let mut len = usize::MAX;
+        for i in 0..R {
+            debug_assert!(s[i] <= e[i]);
+            len = len.min(e[i] - s[i]);
+        }
+        for j in 0..len {
+            for i in 0..R {
+                acc[i] = add(acc[i], term(s[i] + j));
+            }
+        }
+        for i in 0..R {
+            for j in s[i] + len..e[i] {
+                acc[i] = add(acc[i], term(j));
+            }
+        }
+        acc
+    }
 }
 
 /// A matrix in compressed rows.
@@ -857,7 +1001,7 @@ impl Multigrid {
                 }
             }
         }
-        lv.sweep(true);
+        lv.sweep_backward();
     }
 
     /// Solves A x = b for the last matrix given to [`Multigrid::factor`]: `rhs` holds b on
@@ -944,10 +1088,14 @@ impl Multigrid {
                     refinements: iterations,
                 });
             }
-            self.levels[0].b.copy_from_slice(r);
-            self.levels[0].x.iter_mut().for_each(|x| *x = 0.0);
+            // z = M⁻¹ r: the cycle reads r as the finest b (which it leaves unchanged) and
+            // overwrites the finest x (the sweep from zero, or the dense solve, sets every
+            // value before it is read), so the vectors are swapped in, not copied.
+            std::mem::swap(r, &mut self.levels[0].b);
+            std::mem::swap(z, &mut self.levels[0].x);
             Self::vcycle(&mut self.levels, coarse, self.omega, self.kcycle);
-            z.copy_from_slice(&self.levels[0].x);
+            std::mem::swap(r, &mut self.levels[0].b);
+            std::mem::swap(z, &mut self.levels[0].x);
             let rz_new = dot(r, z);
             if iterations == 0 || rz == 0.0 {
                 p.copy_from_slice(z);
@@ -967,8 +1115,7 @@ impl Multigrid {
             if self.kcycle {
                 r_old.copy_from_slice(r);
             }
-            self.levels[0].apply(p, q);
-            let pq = dot(p, q);
+            let pq = self.levels[0].apply_dot(p, q);
             if !(rz > 0.0 && pq > 0.0 && rz.is_finite() && pq.is_finite()) {
                 // Breakdown: the residual is at round-off (or the preconditioner is not
                 // positive definite for this matrix); x is the best CG can do.
@@ -980,14 +1127,16 @@ impl Multigrid {
                 });
             }
             let alpha = rz / pq;
-            x.iter_mut()
-                .zip(p.iter())
-                .for_each(|(x, p)| *x += alpha * p);
-            r.iter_mut()
-                .zip(q.iter())
-                .for_each(|(r, q)| *r -= alpha * q);
+            // x += α p, r −= α q and rᵀr (summed in order from −0, the bits of `norm`) in
+            // one pass.
+            let mut rr = -0.0;
+            for (((x, p), r), q) in x.iter_mut().zip(p.iter()).zip(r.iter_mut()).zip(q.iter()) {
+                *x += alpha * p;
+                *r -= alpha * q;
+                rr += *r * *r;
+            }
             iterations += 1;
-            residual = norm(r) / norm_b;
+            residual = rr.sqrt() / norm_b;
             if residual <= params.tolerance {
                 // The check: the residual of x itself, not the recurrence's.
                 self.levels[0].apply(x, q);
