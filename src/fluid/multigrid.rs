@@ -341,7 +341,12 @@ impl CsrRef<'_> {
         let term = |j: usize| {
             debug_assert!(j < self.val.len() && j < self.col.len());
             // SAFETY: j < val.len() = col.len() (the caller's ranges).
-            let (c, v) = unsafe { (*self.col.get_unchecked(j) as usize, *self.val.get_unchecked(j)) };
+            let (c, v) = unsafe {
+                (
+                    *self.col.get_unchecked(j) as usize,
+                    *self.val.get_unchecked(j),
+                )
+            };
             debug_assert!(c < x.len());
             // SAFETY: the caller's columns are below x.len().
             v * unsafe { *x.get_unchecked(c) }
@@ -861,12 +866,13 @@ impl Multigrid {
         }
         self.coarse = None;
         self.given.clear();
-        let fine = &mut self.levels[0];
-        fine.val.iter_mut().for_each(|v| *v = 0.0);
+        // The values as slices (so that the stores are not taken to move them).
+        let fine = &mut self.levels[0].val[..];
+        fine.iter_mut().for_each(|v| *v = 0.0);
         for (&(a, b), &v) in self.slots.iter().zip(values) {
-            fine.val[a] += v;
+            fine[a] += v;
             if b != a {
-                fine.val[b] += v;
+                fine[b] += v;
             }
         }
         let not_pd = |detail: String| SolveError::NotPositiveDefinite {
@@ -881,10 +887,20 @@ impl Multigrid {
                 fine.rigid = Some(rigid);
                 continue;
             }
-            coarse.val.iter_mut().for_each(|v| *v = 0.0);
+            // (A_c)_s = Σ of the fine values with slot s, in their order from 0; a run of
+            // values with one slot (the columns of one aggregate in a row) is summed in a
+            // register, the same additions in the same order.
+            let to = &mut coarse.val[..];
+            to.iter_mut().for_each(|v| *v = 0.0);
+            let (mut open, mut sum) = (fine.galerkin[0], 0.0);
             for (&s, &v) in fine.galerkin.iter().zip(&fine.val) {
-                coarse.val[s] += v;
+                if s != open {
+                    to[open] = sum;
+                    (open, sum) = (s, to[s]);
+                }
+                sum += v;
             }
+            to[open] = sum;
         }
         if let Some(r) = (0..self.levels[0].n).find(|&r| {
             let lv = &self.levels[0];
@@ -1172,4 +1188,126 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 fn norm(v: &[f64]) -> f64 {
     dot(v, v).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    /// A random SPD system on a 23 × 17 grid: the 5-point pattern, a random subset of the
+    /// diagonal neighbours and a few far couplings, random off-diagonal values, each diagonal
+    /// the sum of its row's |a_rc| plus a random positive amount.
+    fn random_system() -> Multigrid {
+        let (ni, nk) = (23, 17);
+        let n = ni * nk;
+        let mut rng = SplitMix64::new(14);
+        let mut entries = Vec::new();
+        for k in 0..nk {
+            for i in 0..ni {
+                let r = k * ni + i;
+                if i > 0 {
+                    entries.push((r, r - 1));
+                }
+                if k > 0 {
+                    entries.push((r, r - ni));
+                    if i + 1 < ni && rng.uniform() < 0.5 {
+                        entries.push((r, r - ni + 1));
+                    }
+                }
+                if r > 100 && rng.uniform() < 0.05 {
+                    entries.push((r, (rng.next_u64() % 100) as usize));
+                }
+                entries.push((r, r));
+            }
+        }
+        let pos: Vec<Position> = (0..n).map(|r| (0, r % ni, r / ni)).collect();
+        let mut off = vec![0.0; entries.len()];
+        let mut sum = vec![0.0; n];
+        for (j, &(r, c)) in entries.iter().enumerate() {
+            if r != c {
+                off[j] = rng.uniform() * 2.0 - 1.3;
+                sum[r] += off[j].abs();
+                sum[c] += off[j].abs();
+            }
+        }
+        let values: Vec<f64> = entries
+            .iter()
+            .zip(&off)
+            .map(|(&(r, c), &v)| if r == c { sum[r] + rng.uniform() } else { v })
+            .collect();
+        let mut mg = Multigrid::new("random", n, &entries, &pos, 1.5).unwrap();
+        mg.factor(&values).unwrap();
+        mg
+    }
+
+    /// b − Σ_{j ∈ s..e} val_j x_{col_j}, term by term in order.
+    fn plain(lv: &Level, acc: f64, s: usize, e: usize) -> f64 {
+        (s..e).fold(acc, |a, j| a - lv.val[j] * lv.x[lv.col[j] as usize])
+    }
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// The interleaved and scheduled kernels give the plain loops' results bit for bit on
+    /// every level of a random sparse system.
+    #[test]
+    fn kernels_equal_the_plain_loops_bit_for_bit() {
+        let mut mg = random_system();
+        assert!(mg.depth() > 2);
+        let mut rng = SplitMix64::new(3);
+        for l in 0..mg.depth() - 1 {
+            let (fine, coarse) = mg.levels.split_at_mut(l + 1);
+            let (lv, cb) = (&mut fine[l], &mut coarse[0].b);
+            let n = lv.n;
+            lv.b.iter_mut().for_each(|b| *b = rng.uniform() - 0.5);
+            // The product and its dot, against `Iterator::sum` and `dot`.
+            let x: Vec<f64> = (0..n).map(|_| rng.uniform() - 0.5).collect();
+            let (mut y, mut z) = (vec![0.0; n], vec![0.0; n]);
+            lv.apply(&x, &mut y);
+            let xy = lv.apply_dot(&x, &mut z);
+            let want: Vec<f64> = (0..n)
+                .map(|r| {
+                    (lv.row_ptr[r]..lv.row_ptr[r + 1])
+                        .map(|j| lv.val[j] * x[lv.col[j] as usize])
+                        .sum()
+                })
+                .collect();
+            assert_eq!(bits(&y), bits(&want));
+            assert_eq!(bits(&z), bits(&want));
+            assert_eq!(xy.to_bits(), dot(&x, &want).to_bits());
+            // The sweep from zero, in row order.
+            let mut want_x = vec![0.0; n];
+            let mut want_lower = vec![0.0; n];
+            lv.x.iter_mut().for_each(|x| *x = 0.0);
+            for r in 0..n {
+                want_lower[r] = plain(lv, lv.b[r], lv.row_ptr[r], lv.diag[r]);
+                want_x[r] = want_lower[r] * lv.inv_diag[r];
+                lv.x[r] = want_x[r];
+            }
+            lv.x.iter_mut().for_each(|x| *x = f64::NAN);
+            lv.sweep_from_zero();
+            assert_eq!(bits(&lv.x), bits(&want_x));
+            assert_eq!(bits(&lv.lower), bits(&want_lower));
+            // The restriction of the residual.
+            let mut want_cb = vec![0.0; cb.len()];
+            for r in 0..n {
+                want_cb[lv.agg[r]] += plain(lv, lv.b[r], lv.row_ptr[r], lv.row_ptr[r + 1]);
+            }
+            cb.iter_mut().for_each(|b| *b = f64::NAN);
+            lv.restrict_residual(cb);
+            assert_eq!(bits(cb), bits(&want_cb));
+            // The backward sweep, from a random x, in reverse row order.
+            lv.x.iter_mut().for_each(|x| *x = rng.uniform() - 0.5);
+            let start = lv.x.clone();
+            for r in (0..n).rev() {
+                let acc = plain(lv, lv.b[r], lv.row_ptr[r], lv.row_ptr[r + 1]);
+                lv.x[r] += acc * lv.inv_diag[r];
+            }
+            let want_x = std::mem::replace(&mut lv.x, start);
+            lv.sweep_backward();
+            assert_eq!(bits(&lv.x), bits(&want_x));
+        }
+    }
 }
