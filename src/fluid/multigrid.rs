@@ -170,7 +170,7 @@ impl Level {
         self.product::<true>(x, y)
     }
 
-    /// y = A x, and xᵀ y if `DOT` (else 0).
+    /// y = A x, and xᵀ y if `DOT` (else −0).
     #[inline(always)]
     fn product<const DOT: bool>(&self, x: &[f64], y: &mut [f64]) -> f64 {
         let n = self.n;
@@ -310,8 +310,9 @@ impl Level {
 }
 
 /// Rows the row-independent kernels ([`Level::apply`], [`Level::restrict_residual`]) sum at
-/// once: each row's sum is one chain of dependent additions (4 cycles each), so their
-/// interleaving, not the arithmetic, sets the speed.
+/// once: each row's sum is one chain of dependent additions (4 cycles each), interleaved
+/// with the other rows' so that the chains overlap (docs/benchmarks.md, "The V-cycle's
+/// latency").
 const ROWS: usize = 4;
 
 /// A borrowed matrix in compressed rows.
