@@ -37,11 +37,12 @@
 //! # Time step
 //!
 //! Δt = min(cfl / (max|u|/dx + max|w|/dz), max_dt, ramp) with the maxima over every face, or
-//! (`cfl_from_grains`) over the faces beside a cell with c ≥ [`GRAIN_FACE_FRACTION`] only
-//! ([`grain_cfl_time_step`]): the ambient air, which keeps circulating faster than the
-//! creeping deposit, then has its momentum advection sub-cycled
-//! ([`Fluid::sub_cycle_advection`]) instead of setting the step; the interface keeps its
-//! own sub-steps from the whole velocity.
+//! (`grain_cfl`) over the faces beside a cell with c ≥ [`GRAIN_FACE_FRACTION`] only
+//! ([`grain_cfl_time_step`]), with the Courant number `grain_cfl` (`step_cfl` of the case,
+//! default cfl): the ambient air, which keeps circulating faster than the creeping deposit,
+//! then has its momentum advection sub-cycled ([`Fluid::sub_cycle_advection`]) at cfl
+//! instead of setting the step, and so has every face when `grain_cfl` > cfl; the interface
+//! keeps its own sub-steps from the whole velocity.
 use crate::error::{Error, Result};
 use crate::interface;
 use crate::properties::{self, Mixture, Properties, WallLaw};
@@ -75,9 +76,10 @@ pub struct Config {
     pub sharpness: f64,
     /// Advective Courant number.
     pub cfl: f64,
-    /// The Courant step from the faces next to a cell holding grains only
-    /// ([`grain_cfl_time_step`]), the fluid's advection sub-cycled at `cfl`.
-    pub cfl_from_grains: bool,
+    /// The Courant number of the step on the faces next to a cell holding grains
+    /// ([`grain_cfl_time_step`]), every face's momentum advection then sub-cycled at `cfl`;
+    /// `None`: the step from every face at `cfl`.
+    pub grain_cfl: Option<f64>,
     /// Largest time step (s).
     pub max_dt: f64,
     /// Re-solves of the fluid step with re-evaluated properties (none: `euler`).
@@ -266,7 +268,7 @@ impl Model {
     fn build(setup: Setup, config: Config, two: Option<TwoFluid>) -> Result<Model> {
         let mut fluid = Fluid::with_method(&setup.grid, &setup.bc, config.method)
             .map_err(|e| Error::solver(0.0, 0, e))?;
-        if config.cfl_from_grains {
+        if config.grain_cfl.is_some() {
             fluid.sub_cycle_advection(Some(config.cfl));
         }
         // picard: every solve starts from the last one's answer (the re-solve from the first
@@ -341,8 +343,8 @@ impl Model {
     /// A step set by the flow [`COLLAPSED_STEP`] times shorter than `max_dt` stops the run
     /// ([`Model::step`]).
     pub fn time_step(&self, limit: f64) -> f64 {
-        let cfl = if self.config.cfl_from_grains {
-            grain_cfl_time_step(&self.setup.grid, &self.c, &self.fluid.vel, self.config.cfl)
+        let cfl = if let Some(courant) = self.config.grain_cfl {
+            grain_cfl_time_step(&self.setup.grid, &self.c, &self.fluid.vel, courant)
         } else {
             fluid::cfl_time_step(&self.setup.grid, &self.fluid.vel, self.config.cfl)
         };

@@ -107,7 +107,7 @@ pub fn config(case: &Case, grid: &Grid2) -> Result<Config> {
         walls,
         sharpness: spec.sharpness(),
         cfl: spec.cfl(),
-        cfl_from_grains: spec.cfl_from_grains(),
+        grain_cfl: spec.grain_step_cfl(),
         max_dt: spec.max_dt.unwrap_or(reference_dt),
         picard: {
             let (iterations, level) = spec.time_scheme.picard();

@@ -34,7 +34,7 @@ pub fn glass_config(d: f64, max_viscosity: f64, max_dt: f64) -> Config {
         walls: WallLaw::NoSlip,
         sharpness: 3.5,
         cfl: 0.4,
-        cfl_from_grains: false,
+        grain_cfl: None,
         max_dt,
         picard: Default::default(),
         extrapolate: None,

@@ -9,6 +9,10 @@
 //! # whose velocity sets the Courant step: "mixture" (every face) | "grains" (the faces next
 //! # to a cell holding grains; the ambient fluid's momentum advection is then sub-cycled)
 //! cfl_velocity = "grains"
+//! # with cfl_velocity = "grains": the Courant number of the step on the grains' faces
+//! # (default cfl); above cfl the momentum advection of every face is sub-cycled at cfl and
+//! # the interface sub-stepped, so only accuracy limits it (docs/benchmarks.md, "cstep")
+//! step_cfl = 1.0
 //! max_dt = 2e-4                   # s; default 0.1 dx / sqrt(g H0)
 //! # time scheme: "euler" (properties from uⁿ: the results before issue 14, bit for bit) |
 //! # "picard" (after the step, the properties (μ(I) viscosity, wall slip, density) are
@@ -64,6 +68,9 @@ pub struct Continuum {
     /// Whose velocity the Courant step is taken from (default `mixture`).
     #[serde(default)]
     pub cfl_velocity: CflVelocity,
+    /// Courant number of the step on the grains' faces (`cfl_velocity = "grains"` only;
+    /// default `cfl`): above `cfl`, every face's momentum advection is sub-cycled at `cfl`.
+    pub step_cfl: Option<f64>,
     /// Largest time step (s); default 0.1 dx / sqrt(g H0).
     pub max_dt: Option<f64>,
     /// How the properties of a step are evaluated (`euler`, `picard`).
@@ -352,6 +359,13 @@ impl Continuum {
         self.cfl_velocity == CflVelocity::Grains
     }
 
+    /// The Courant number of the step on the grains' faces (`step_cfl`, default `cfl`) with
+    /// `cfl_velocity = "grains"`; `None`: the step is taken from every face at `cfl`.
+    pub fn grain_step_cfl(&self) -> Option<f64> {
+        self.cfl_from_grains()
+            .then(|| self.step_cfl.unwrap_or_else(|| self.cfl()))
+    }
+
     /// `cfl` past [`Continuum::MAX_CFL`], if it is: refused unless the case's bounds are
     /// overridden ([`super::Bounds::Override`]).
     pub(super) fn cfl_bound(&self) -> Option<BoundExceeded> {
@@ -445,6 +459,15 @@ impl Continuum {
         if case.bounds == Bounds::Enforce {
             if let Some(b) = self.cfl_bound() {
                 return Err(Error::value(b.key, b.message));
+            }
+        }
+        if let Some(c) = self.step_cfl {
+            positive("continuum.step_cfl", c)?;
+            if !self.cfl_from_grains() {
+                return Err(Error::value(
+                    "continuum.step_cfl",
+                    "is the Courant number of the step on the grains' faces: it needs cfl_velocity = \"grains\" (with the step from every face, the step's Courant number is cfl)",
+                ));
             }
         }
         if let Some(dt) = self.max_dt {
@@ -775,7 +798,22 @@ output_interval = 0.01
         let c = with("time_scheme = { model = \"picard\", predictor_tolerance = 1e-3 }\ncfl_velocity = \"grains\"").unwrap();
         assert_eq!(c.continuum.time_scheme.predictor_tolerance(), Some(1e-3));
         assert!(c.continuum.cfl_from_grains());
+        assert_eq!(
+            c.continuum.grain_step_cfl(),
+            Some(super::Continuum::DEFAULT_CFL)
+        );
+        let c = with("cfl_velocity = \"grains\"\nstep_cfl = 1.0").unwrap();
+        assert_eq!(c.continuum.grain_step_cfl(), Some(1.0));
+        assert_eq!(
+            Case::from_toml(BASE).unwrap().continuum.grain_step_cfl(),
+            None
+        );
         for (table, key) in [
+            ("step_cfl = 1.0", "continuum.step_cfl"),
+            (
+                "cfl_velocity = \"grains\"\nstep_cfl = 0.0",
+                "continuum.step_cfl",
+            ),
             (
                 "time_scheme = { model = \"picard\", predictor_tolerance = 1.0 }",
                 "continuum.time_scheme.predictor_tolerance",

@@ -96,14 +96,59 @@ impl Ghosts<'_> {
     }
 }
 
+/// Layers of ghost values around each velocity component in [`Padded`]: the widest stencil
+/// reaches two values past the last face.
+const PAD: isize = 2;
+
+/// The velocity with [`PAD`] layers of [`Ghosts`] values around each component, so that the
+/// stencils read every value, ghost or not, without boundary branches (each value is
+/// [`Ghosts`]' own, so the advection's arithmetic is unchanged bit for bit).
+struct Padded {
+    u: Vec<f64>,
+    w: Vec<f64>,
+    /// Row lengths of `u` and `w`.
+    su: usize,
+    sw: usize,
+}
+
+impl Padded {
+    fn new(gh: &Ghosts) -> Padded {
+        let (nx, nz) = (gh.g.nx as isize, gh.g.nz as isize);
+        let u = (-PAD..nz + PAD)
+            .flat_map(|k| (-PAD..=nx + PAD).map(move |i| gh.u(i, k)))
+            .collect();
+        let w = (-PAD..=nz + PAD)
+            .flat_map(|k| (-PAD..nx + PAD).map(move |i| gh.w(i, k)))
+            .collect();
+        Padded {
+            u,
+            w,
+            su: (nx + 1 + 2 * PAD) as usize,
+            sw: (nx + 2 * PAD) as usize,
+        }
+    }
+
+    /// [`Ghosts::u`] for −2 ≤ i ≤ nx + 2, −2 ≤ k ≤ nz + 1.
+    #[inline(always)]
+    fn u(&self, i: isize, k: isize) -> f64 {
+        self.u[(k + PAD) as usize * self.su + (i + PAD) as usize]
+    }
+
+    /// [`Ghosts::w`] for −2 ≤ i ≤ nx + 1, −2 ≤ k ≤ nz + 2.
+    #[inline(always)]
+    fn w(&self, i: isize, k: isize) -> f64 {
+        self.w[(k + PAD) as usize * self.sw + (i + PAD) as usize]
+    }
+}
+
 /// The `advection` stage: u* = uⁿ − Δt (uⁿ·∇)uⁿ on every face that is not a wall (the open
 /// top faces included). Wall faces keep their value.
 pub fn advection(grid: &Grid2, bc: &Boundaries, vel: &Velocity, dt: f64) -> Velocity {
-    let gh = Ghosts {
+    let gh = Padded::new(&Ghosts {
         g: grid,
         bc,
         v: vel,
-    };
+    });
     let (nx, nz) = (grid.nx, grid.nz);
     let (dx, dz) = (grid.dx, grid.dz);
     let mut out = vel.clone();
