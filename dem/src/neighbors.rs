@@ -208,10 +208,15 @@ impl NeighborList {
             head[c + 1] += head[c];
         }
         let mut fill = head.clone();
+        // Each cell's grains in increasing index, with their positions and radii beside them
+        // (the search reads them contiguously).
         let mut members = vec![0u32; n];
+        let mut member_x = vec![V3::zeros(); n];
+        let mut member_r = vec![0.0; n];
         for (p, c) in cells.iter().enumerate() {
             if let Some(c) = c {
-                members[fill[*c] as usize] = p as u32;
+                let s = fill[*c] as usize;
+                (members[s], member_x[s], member_r[s]) = (p as u32, x[p], r[p]);
                 fill[*c] += 1;
             }
         }
@@ -242,22 +247,25 @@ impl NeighborList {
             .map(|c| {
                 let (mut out, mut near) = (Vec::new(), Vec::new());
                 for a in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                    let Some((i, j, k)) = cell_of(&x[a]) else {
+                    let Some(cell) = cells[a] else {
                         continue;
                     };
-                    let xa = x[a];
+                    let (i, j, k) = (cell % nx, cell / nx % ny, cell / (nx * ny));
+                    let (xa, ra) = (x[a], r[a]);
                     near.clear();
                     for kk in k.saturating_sub(1)..=(k + 1).min(nz - 1) {
                         for &jj in &yoff[j] {
                             for &ii in &xoff[i] {
                                 let c = lin(ii, jj, kk);
-                                for &b in &members[head[c] as usize..head[c + 1] as usize] {
-                                    if (b as usize) <= a {
-                                        continue;
-                                    }
-                                    let mut d = xa - x[b as usize];
+                                let slots = head[c] as usize..head[c + 1] as usize;
+                                // Only the grains b > a (a cell's grains are in order).
+                                let m = &members[slots.clone()];
+                                let first = m.partition_point(|&b| b as usize <= a);
+                                let (xs, rs) = (&member_x[slots.clone()], &member_r[slots]);
+                                for ((&b, xb), rb) in m.iter().zip(xs).zip(rs).skip(first) {
+                                    let mut d = xa - xb;
                                     wrap(&mut d, width, period_x);
-                                    let rc = r[a] + r[b as usize] + skin;
+                                    let rc = ra + rb + skin;
                                     if d.norm_squared() < rc * rc {
                                         near.push(b);
                                     }
