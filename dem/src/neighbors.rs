@@ -12,26 +12,24 @@ use grainlab::io::Checkpoint;
 use grainlab::Result;
 use rayon::prelude::*;
 
-/// Periodic wrap of a y-difference into [−W/2, W/2).
+/// Periodic wrap of a y-difference into [−W/2, W/2): dy − W round(dy/W).
 #[inline]
 pub fn min_image(dy: f64, width: f64) -> f64 {
-    // Well inside the period round(dy/W) = ±0 and dy − W·(±0) = dy + 0 (a −0 becomes +0 as
-    // in the full formula): the same bits without libm's round, which has no baseline
-    // x86-64 instruction (5 % of a collapse's CPU in needs_rebuild and the build).
-    // Across the period (the cell search of a slab two or three cells wide) round(q) is
-    // ±0 or ±1 for |q| < 1.5: the same value without the call.
-    if dy.abs() < 0.49 * width {
-        dy + 0.0
-    } else {
-        let q = dy / width;
+    // For |q| < 1.5 round(q) is ±0 (q·0, so that dy − W·(±0) turns a −0 into +0 as the
+    // full formula does) or ±1: the same bits without libm's round, which has no baseline
+    // x86-64 instruction (5 % of a collapse's CPU once), and picked by a select, not a
+    // branch: in a slab a few grains wide a third of the pairs, and more of the cell
+    // search's candidates, lie across the period, and a branch on it was mispredicted.
+    let q = dy / width;
+    if q.abs() < 1.5 {
         let rounded = if q.abs() < 0.5 {
             q * 0.0
-        } else if q.abs() < 1.5 {
-            1.0f64.copysign(q)
         } else {
-            q.round()
+            1.0f64.copysign(q)
         };
         dy - width * rounded
+    } else {
+        dy - width * q.round()
     }
 }
 
@@ -266,9 +264,10 @@ impl NeighborList {
                                     let mut d = xa - xb;
                                     wrap(&mut d, width, period_x);
                                     let rc = ra + rb + skin;
-                                    if d.norm_squared() < rc * rc {
-                                        near.push(b);
-                                    }
+                                    // Pushed, then dropped if too far: no branch on it.
+                                    let within = d.norm_squared() < rc * rc;
+                                    near.push(b);
+                                    near.truncate(near.len() - usize::from(!within));
                                 }
                             }
                         }

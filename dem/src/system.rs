@@ -11,7 +11,6 @@
 //! Every parallel stage writes only to its own slots, so the result does not depend on the
 //! number of threads. While [`System::advance`] steps, the pool's other threads poll for
 //! work instead of sleeping between the stages (`ThreadsAwake` below).
-use crate::contact::lanes::{Body4, History4, F4, LANES, V4};
 use crate::contact::{
     Body, ContactLaw, History, NormalModel, PairForce, RollingModel, TangentialModel, V3,
 };
@@ -502,7 +501,7 @@ fn pair_kernel<N: NormalModel, T: TangentialModel, R: RollingModel>(
 ) -> Option<PairForce> {
     let (gi, gj) = (&g[i as usize], &g[j as usize]);
     let mut d = gi.x - gj.x;
-    d.y = wrap_dy(d.y, width);
+    d.y = min_image(d.y, width);
     let rs = gi.r + gj.r;
     let d2 = d.norm_squared();
     if d2 < rs * rs && d2 > 0.0 {
@@ -601,27 +600,13 @@ impl Block<'_> {
         }
         let pairs = &nl.pairs[self.k0..self.k0 + self.hist.len()];
         let nw = c.walls.len().max(1);
-        let mut lanes = Touching::default();
         let mut k = 0;
         for i in g0..g1 {
             let li = i - g0;
-            // A law without bridges: the contacts of the next grains, in lanes.
-            if !N::COHESIVE && lanes.is_past(k) {
-                let ga = (i + SWEEP_CHUNK).min(g1);
-                let kb = k + pairs[k..].partition_point(|p| (p[0] as usize) < ga);
-                lanes.compute(c, pairs, k..kb, g1, &mut self.hist[k..kb]);
-            }
             while k < pairs.len() && pairs[k][0] as usize == i {
                 let j = pairs[k][1] as usize;
                 if j < g1 {
-                    let pf = if N::COHESIVE {
-                        c.pair(&pairs[k], &mut self.hist[k], &mut self.bridge[k])
-                    } else {
-                        // Zero for a pair apart: adding it leaves the sums' bits as they
-                        // are (they are never −0), and the sweep takes no branch on it.
-                        Some(*lanes.force(k))
-                    };
-                    if let Some(pf) = pf {
+                    if let Some(pf) = c.pair(&pairs[k], &mut self.hist[k], &mut self.bridge[k]) {
                         self.f[li] += pf.f;
                         self.t[li] += pf.ti;
                         self.f[j - g0] -= pf.f;
@@ -675,97 +660,6 @@ impl Block<'_> {
             }
         }
         bad
-    }
-}
-
-/// Grains per batch of [`Touching`] in a block's sweep.
-const SWEEP_CHUNK: usize = 64;
-
-/// The forces of a run of a block's pairs for a law without bridges, where a pair apart
-/// adds nothing and keeps its history as it is: the pairs in contact are picked out
-/// (without a branch on it) and computed [`LANES`] at a time ([`ContactLaw::pair_lanes`]),
-/// each lane with the bits of [`pair_kernel`]; the sweep then adds them in the list's order
-/// ([`Block`]).
-#[derive(Default)]
-struct Touching {
-    /// The pairs in contact (indices in the block's pairs), in order (the first `count`).
-    pairs: Vec<usize>,
-    /// d = x_i − x_j (the periodic image) and |d|² of each.
-    d: Vec<(V3, f64)>,
-    /// The force of each pair of the run (zero for pairs apart and those with j ≥ g1).
-    forces: Vec<PairForce>,
-    /// The run's first and end pairs.
-    start: usize,
-    end: usize,
-}
-
-impl Touching {
-    /// Whether the block's pair `k` is past the run.
-    #[inline(always)]
-    fn is_past(&self, k: usize) -> bool {
-        k >= self.end
-    }
-
-    /// The run `range` of the block's `pairs` (their histories `hist`): the forces of the
-    /// pairs that touch, but those with j ≥ `g1` (phase 1 computed them).
-    fn compute<N: NormalModel, T: TangentialModel, R: RollingModel>(
-        &mut self,
-        c: &SweepContext<'_, N, T, R>,
-        pairs: &[[u32; 2]],
-        range: std::ops::Range<usize>,
-        g1: usize,
-        hist: &mut [History],
-    ) {
-        let (k0, len) = (range.start, range.len());
-        (self.start, self.end) = (range.start, range.end);
-        self.pairs.resize(len, 0);
-        self.d.resize(len, (V3::zeros(), 0.0));
-        let mut count = 0;
-        for (k, &[i, j]) in pairs[range].iter().enumerate() {
-            // pair_kernel's test; every pair written, the next slot only past a contact.
-            let (gi, gj) = (&c.g[i as usize], &c.g[j as usize]);
-            let mut d = gi.x - gj.x;
-            d.y = wrap_dy(d.y, c.width);
-            let rs = gi.r + gj.r;
-            let d2 = d.norm_squared();
-            let touching = ((j as usize) < g1) & (d2 < rs * rs) & (d2 > 0.0);
-            (self.pairs[count], self.d[count]) = (k, (d, d2));
-            count += usize::from(touching);
-        }
-        self.forces.clear();
-        self.forces.resize(len, PairForce::default());
-        let (ks, ds) = (&self.pairs[..count], &self.d[..count]);
-        if std::env::var_os("DKERN_SCALAR").is_some() {
-            for (&k, &(d, d2)) in ks.iter().zip(ds) {
-                let [i, j] = pairs[k0 + k];
-                let (gi, gj) = (&c.g[i as usize], &c.g[j as usize]);
-                self.forces[k] =
-                    c.law
-                        .pair(&d, d2.sqrt(), &gi.body(), &gj.body(), &mut hist[k], c.dt);
-            }
-            return;
-        }
-        for (ks, ds) in ks.chunks(LANES).zip(ds.chunks(LANES)) {
-            // A short last batch repeats its first pair in the lanes left (results dropped).
-            let lane = |l: usize| if l < ks.len() { l } else { 0 };
-            let d = V4::from_fn(|l| ds[lane(l)].0);
-            let dist = F4::from_fn(|l| ds[lane(l)].1).sqrt();
-            let ij = |l: usize| pairs[k0 + ks[lane(l)]];
-            let bi = Body4::from_fn(|l| c.g[ij(l)[0] as usize].body());
-            let bj = Body4::from_fn(|l| c.g[ij(l)[1] as usize].body());
-            let mut h = History4::from_fn(|l| hist[ks[lane(l)]]);
-            let pf = c.law.pair_lanes(&d, dist, &bi, &bj, &mut h, c.dt);
-            for (l, &k) in ks.iter().enumerate() {
-                hist[k] = h.get(l);
-                self.forces[k] = pf.get(l);
-            }
-        }
-    }
-
-    /// The force of the block's pair `k`, of the run.
-    #[inline(always)]
-    fn force(&self, k: usize) -> &PairForce {
-        &self.forces[k - self.start]
     }
 }
 
@@ -953,27 +847,6 @@ fn cross_pairs(pairs: &[[u32; 2]], bounds: &[(usize, usize)]) -> Vec<u32> {
         );
     }
     cross
-}
-
-/// [`min_image`] of a y-difference, bit for bit, without its `round` call (a libm call on
-/// baseline x86-64) and without a branch for |dy| < 1.5 W: there round(dy/W) is ±0 or ±1
-/// (and dy − W·(±0) = dy + 0 turns −0 into +0, as the full formula does).
-#[inline(always)]
-fn wrap_dy(dy: f64, width: f64) -> f64 {
-    let q = dy / width;
-    if q.abs() < 1.5 {
-        // min_image's formula for |q| < 1.5, where round(q) is ±0 (q·0) or ±1, picked by a
-        // select: a third of the pairs of a slab four grains wide lie across the period, a
-        // branch on it was mispredicted.
-        let rounded = if q.abs() < 0.5 {
-            q * 0.0
-        } else {
-            1.0f64.copysign(q)
-        };
-        dy - width * rounded
-    } else {
-        min_image(dy, width)
-    }
 }
 
 /// y − W floor(y/W), bit for bit, without the `floor` call for y well inside [0, W) (there
@@ -1179,7 +1052,7 @@ mod tests {
         for v in values {
             let full_dy = v - w * (v / w).round();
             let full_y = v - w * (v / w).floor();
-            assert_eq!(wrap_dy(v, w).to_bits(), full_dy.to_bits(), "dy = {v:e}");
+            assert_eq!(min_image(v, w).to_bits(), full_dy.to_bits(), "dy = {v:e}");
             assert_eq!(wrap_y(v, w).to_bits(), full_y.to_bits(), "y = {v:e}");
         }
     }

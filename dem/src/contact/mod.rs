@@ -9,11 +9,9 @@
 //! v_n = (v_i − v_j)·n (negative while approaching), and the relative tangential velocity at
 //! the contact is v_tr = v_t + n × (c_i ω_i + c_j ω_j) with the lever arms c = r − δ_n/2.
 //! For a wall, j is the wall (at rest, infinite mass and radius).
-use lanes::{Body4, History4, NormalInput4, NormalOutput4, PairForce4, F4, LANES, V4};
 use nalgebra::Vector3;
 
 pub mod cohesion;
-pub mod lanes;
 pub mod normal;
 pub mod rolling;
 pub mod tangential;
@@ -54,24 +52,6 @@ pub trait NormalModel: Send + Sync {
     fn elastic_energy(&self, deltan: f64, reff: f64) -> f64;
     /// Name, as written in output attributes.
     fn name(&self) -> &'static str;
-    /// [`NormalModel::force`] on each lane, with its bits ([`lanes`]); by default lane by
-    /// lane.
-    #[inline(always)]
-    fn force_lanes(&self, c: &NormalInput4) -> NormalOutput4 {
-        let o: [NormalOutput; LANES] = std::array::from_fn(|l| {
-            self.force(&NormalInput {
-                deltan: c.deltan.0[l],
-                vn: c.vn.0[l],
-                reff: c.reff.0[l],
-                meff: c.meff.0[l],
-            })
-        });
-        NormalOutput4 {
-            fn_: F4::from_fn(|l| o[l].fn_),
-            kt: F4::from_fn(|l| o[l].kt),
-            gammat: F4::from_fn(|l| o[l].gammat),
-        }
-    }
     /// Whether the law has a cohesion sub-model ([`cohesion::Cohesive`]): only then does the
     /// pair loop evaluate bridges between grains apart.
     const COHESIVE: bool = false;
@@ -96,25 +76,6 @@ pub trait NormalModel: Send + Sync {
 pub trait TangentialModel: Send + Sync {
     /// Update the history `shear` and return the tangential force on i (N).
     fn force(&self, shear: &mut V3, vtr: &V3, n: &V3, nf: &NormalOutput, mu: f64, dt: f64) -> V3;
-    /// [`TangentialModel::force`] on each lane, with its bits ([`lanes`]); by default lane
-    /// by lane.
-    #[inline(always)]
-    fn force_lanes(
-        &self,
-        shear: &mut V4,
-        vtr: &V4,
-        n: &V4,
-        nf: &NormalOutput4,
-        mu: f64,
-        dt: f64,
-    ) -> V4 {
-        V4::from_fn(|l| {
-            let mut s = shear.get(l);
-            let f = self.force(&mut s, &vtr.get(l), &n.get(l), &nf.get(l), mu, dt);
-            shear.set(l, &s);
-            f
-        })
-    }
     /// Name.
     fn name(&self) -> &'static str;
 }
@@ -134,35 +95,6 @@ pub trait RollingModel: Send + Sync {
         mu_r: f64,
         dt: f64,
     ) -> V3;
-    /// [`RollingModel::torque`] on each lane, with its bits ([`lanes`]); by default lane by
-    /// lane.
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn torque_lanes(
-        &self,
-        hist: &mut V4,
-        wr: &V4,
-        n: &V4,
-        nf: &NormalOutput4,
-        reff: F4,
-        mu_r: f64,
-        dt: f64,
-    ) -> V4 {
-        V4::from_fn(|l| {
-            let mut h = hist.get(l);
-            let t = self.torque(
-                &mut h,
-                &wr.get(l),
-                &n.get(l),
-                &nf.get(l),
-                reff.0[l],
-                mu_r,
-                dt,
-            );
-            hist.set(l, &h);
-            t
-        })
-    }
     /// Name.
     fn name(&self) -> &'static str;
 }
@@ -287,54 +219,6 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> ContactLaw<N, T, R> {
             fn_ -= self.normal.bridge_force(0.0, 2.0 * reff);
         }
         PairForce {
-            f: n * fn_ + ft,
-            ti: -tor * ci - rt,
-            tj: -tor * cj + rt,
-        }
-    }
-
-    /// [`ContactLaw::pair`] on [`LANES`] contacts, lane by lane its bits: d = x_i − x_j,
-    /// |d| = `dist` and the grains `bi`, `bj` of each lane, their histories `h` updated.
-    #[inline(always)]
-    pub fn pair_lanes(
-        &self,
-        d: &V4,
-        dist: F4,
-        bi: &Body4,
-        bj: &Body4,
-        h: &mut History4,
-        dt: f64,
-    ) -> PairForce4 {
-        let rinv = 1.0 / dist;
-        let n = *d * rinv;
-        let deltan = bi.r + bj.r - dist;
-        let vr = bi.v - bj.v;
-        let vn = vr.dot(&n);
-        let vt = vr - n * vn;
-        let ci = bi.r - 0.5 * deltan;
-        let cj = bj.r - 0.5 * deltan;
-        let vtr = vt + n.cross(&(bi.w * ci + bj.w * cj));
-        let reff = bi.r * bj.r / (bi.r + bj.r);
-        let meff = bi.m * bj.m / (bi.m + bj.m);
-        let nf = self.normal.force_lanes(&NormalInput4 {
-            deltan,
-            vn,
-            reff,
-            meff,
-        });
-        let ft = self
-            .tangential
-            .force_lanes(&mut h.shear, &vtr, &n, &nf, self.pair.mu, dt);
-        let wr = bi.w - bj.w;
-        let rt = self
-            .rolling
-            .torque_lanes(&mut h.roll, &wr, &n, &nf, reff, self.pair.mu_r, dt);
-        let tor = n.cross(&ft);
-        let mut fn_ = nf.fn_;
-        if N::COHESIVE {
-            fn_ = F4::from_fn(|l| fn_.0[l] - self.normal.bridge_force(0.0, 2.0 * reff.0[l]));
-        }
-        PairForce4 {
             f: n * fn_ + ft,
             ti: -tor * ci - rt,
             tj: -tor * cj + rt,

@@ -9,7 +9,6 @@
 //! with β = ln e / sqrt(ln² e + π²), and for one material Y* = E / (2(1 − ν²)),
 //! G* = E / (4(2 − ν)(1 + ν)). `limitForce off`: F_n is not clipped at zero.
 use super::beta;
-use crate::contact::lanes::{NormalInput4, NormalOutput4};
 use crate::contact::{NormalInput, NormalModel, NormalOutput};
 
 /// Hertz normal law with LIGGGHTS' viscoelastic damping.
@@ -52,21 +51,6 @@ impl NormalModel for Hertz {
         }
     }
     /// ∫ F dδ = 8/15 Y* sqrt(R*) δ^(5/2).
-    /// [`Hertz::force`]'s operations on lanes (no branch).
-    #[inline(always)]
-    fn force_lanes(&self, c: &NormalInput4) -> NormalOutput4 {
-        let s = (c.reff * c.deltan).sqrt();
-        let sn = 2.0 * self.y_eff * s;
-        let st = 8.0 * self.g_eff * s;
-        let kn = 4.0 / 3.0 * self.y_eff * s;
-        let gamman = -2.0 * SQRT_FIVE_SIXTHS * self.beta * (sn * c.meff).sqrt();
-        let gammat = -2.0 * SQRT_FIVE_SIXTHS * self.beta * (st * c.meff).sqrt();
-        NormalOutput4 {
-            fn_: kn * c.deltan - gamman * c.vn,
-            kt: st,
-            gammat,
-        }
-    }
     fn elastic_energy(&self, deltan: f64, reff: f64) -> f64 {
         8.0 / 15.0 * self.y_eff * reff.sqrt() * deltan.powf(2.5)
     }

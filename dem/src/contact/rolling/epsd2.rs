@@ -6,7 +6,6 @@
 //!
 //! with ω_r = ω_i − ω_j for a pair (R* = r_i r_j/(r_i + r_j)) and R* = r against a wall.
 //! Grain i receives −M_r and j receives +M_r.
-use crate::contact::lanes::{NormalOutput4, F4, V4};
 use crate::contact::{NormalOutput, RollingModel, V3};
 
 /// LIGGGHTS' EPSD2 rolling resistance.
@@ -35,26 +34,6 @@ impl RollingModel for Epsd2 {
         }
         *hist = t;
         t
-    }
-    /// [`Epsd2::torque`] on lanes, the cap as a select.
-    #[inline(always)]
-    fn torque_lanes(
-        &self,
-        hist: &mut V4,
-        wr: &V4,
-        n: &V4,
-        nf: &NormalOutput4,
-        reff: F4,
-        mu_r: f64,
-        dt: f64,
-    ) -> V4 {
-        let wt = *wr - *n * wr.dot(n);
-        let kr = nf.kt * reff * reff;
-        let t = *hist + wt * (dt * kr);
-        let mag = t.norm();
-        let max = nf.fn_.abs() * reff * mu_r;
-        *hist = V4::select(mag.gt(max), &(t * (max / mag)), &t);
-        *hist
     }
     fn name(&self) -> &'static str {
         "epsd2"

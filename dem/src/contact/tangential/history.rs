@@ -5,7 +5,6 @@
 //! F_t = −k_t δ_t; if |k_t δ_t| > μ |F_n| the force is scaled to μ |F_n| and the history set
 //! to δ_t = −F_t / k_t (sliding, no damping); otherwise F_t ← F_t − γ_t v_tr (sticking, the
 //! damping added outside the Coulomb cap, exactly as LIGGGHTS does).
-use crate::contact::lanes::{NormalOutput4, F4, V4};
 use crate::contact::{NormalOutput, TangentialModel, V3};
 
 /// LIGGGHTS' `tangential history`.
@@ -33,33 +32,6 @@ impl TangentialModel for TangentialHistory {
             ft -= vtr * nf.gammat;
         }
         ft
-    }
-    /// [`TangentialHistory::force`] on lanes, its branches (sliding or sticking, a zero
-    /// spring while sliding) as selects.
-    #[inline(always)]
-    fn force_lanes(
-        &self,
-        shear: &mut V4,
-        vtr: &V4,
-        n: &V4,
-        nf: &NormalOutput4,
-        mu: f64,
-        dt: f64,
-    ) -> V4 {
-        let mut s = *shear + *vtr * dt;
-        let rsht = s.dot(n);
-        s = s - *n * rsht;
-        let shrmag = s.norm();
-        let ft = -s * nf.kt;
-        let ft_shear = nf.kt * shrmag;
-        let ft_friction = mu * nf.fn_.abs();
-        let sliding = ft_shear.gt(ft_friction);
-        let spring = shrmag.ne(F4::splat(0.0));
-        let capped = ft * (ft_friction / ft_shear);
-        let sticking = ft - *vtr * nf.gammat;
-        let slid = V4::select(spring, &capped, &V4::default());
-        *shear = V4::select(sliding.and(spring), &(-capped / nf.kt), &s);
-        V4::select(sliding, &slid, &sticking)
     }
     fn name(&self) -> &'static str {
         "history"
