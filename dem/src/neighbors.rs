@@ -18,8 +18,9 @@ pub fn min_image(dy: f64, width: f64) -> f64 {
     // For |q| < 1.5 round(q) is ±0 (q·0, so that dy − W·(±0) turns a −0 into +0 as the
     // full formula does) or ±1: the same bits without libm's round, which has no baseline
     // x86-64 instruction (5 % of a collapse's CPU once), and picked by a select, not a
-    // branch: in a slab a few grains wide a third of the pairs, and more of the cell
-    // search's candidates, lie across the period, and a branch on it was mispredicted.
+    // branch: in a slab four grains wide roughly a third of the pairs, and many of the cell
+    // search's candidates, lie across the period, unpredictably (docs/benchmarks.md,
+    // "One core: the pair kernel": no measurable gain, no loss).
     let q = dy / width;
     if q.abs() < 1.5 {
         let rounded = if q.abs() < 0.5 {
