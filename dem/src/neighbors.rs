@@ -12,26 +12,25 @@ use grainlab::io::Checkpoint;
 use grainlab::Result;
 use rayon::prelude::*;
 
-/// Periodic wrap of a y-difference into [−W/2, W/2).
+/// Periodic wrap of a y-difference into [−W/2, W/2): dy − W round(dy/W).
 #[inline]
 pub fn min_image(dy: f64, width: f64) -> f64 {
-    // Well inside the period round(dy/W) = ±0 and dy − W·(±0) = dy + 0 (a −0 becomes +0 as
-    // in the full formula): the same bits without libm's round, which has no baseline
-    // x86-64 instruction (5 % of a collapse's CPU in needs_rebuild and the build).
-    // Across the period (the cell search of a slab two or three cells wide) round(q) is
-    // ±0 or ±1 for |q| < 1.5: the same value without the call.
-    if dy.abs() < 0.49 * width {
-        dy + 0.0
-    } else {
-        let q = dy / width;
+    // For |q| < 1.5 round(q) is ±0 (q·0, so that dy − W·(±0) turns a −0 into +0 as the
+    // full formula does) or ±1: the same bits without libm's round, which has no baseline
+    // x86-64 instruction (5 % of a collapse's CPU once), and picked by a select, not a
+    // branch: in a slab four grains wide roughly a third of the pairs, and many of the cell
+    // search's candidates, lie across the period, unpredictably (docs/benchmarks.md,
+    // "One core: the pair kernel": no measurable gain, no loss).
+    let q = dy / width;
+    if q.abs() < 1.5 {
         let rounded = if q.abs() < 0.5 {
             q * 0.0
-        } else if q.abs() < 1.5 {
-            1.0f64.copysign(q)
         } else {
-            q.round()
+            1.0f64.copysign(q)
         };
         dy - width * rounded
+    } else {
+        dy - width * q.round()
     }
 }
 
@@ -208,10 +207,15 @@ impl NeighborList {
             head[c + 1] += head[c];
         }
         let mut fill = head.clone();
+        // Each cell's grains in increasing index, with their positions and radii beside them
+        // (the search reads them contiguously).
         let mut members = vec![0u32; n];
+        let mut member_x = vec![V3::zeros(); n];
+        let mut member_r = vec![0.0; n];
         for (p, c) in cells.iter().enumerate() {
             if let Some(c) = c {
-                members[fill[*c] as usize] = p as u32;
+                let s = fill[*c] as usize;
+                (members[s], member_x[s], member_r[s]) = (p as u32, x[p], r[p]);
                 fill[*c] += 1;
             }
         }
@@ -242,25 +246,29 @@ impl NeighborList {
             .map(|c| {
                 let (mut out, mut near) = (Vec::new(), Vec::new());
                 for a in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                    let Some((i, j, k)) = cell_of(&x[a]) else {
+                    let Some(cell) = cells[a] else {
                         continue;
                     };
-                    let xa = x[a];
+                    let (i, j, k) = (cell % nx, cell / nx % ny, cell / (nx * ny));
+                    let (xa, ra) = (x[a], r[a]);
                     near.clear();
                     for kk in k.saturating_sub(1)..=(k + 1).min(nz - 1) {
                         for &jj in &yoff[j] {
                             for &ii in &xoff[i] {
                                 let c = lin(ii, jj, kk);
-                                for &b in &members[head[c] as usize..head[c + 1] as usize] {
-                                    if (b as usize) <= a {
-                                        continue;
-                                    }
-                                    let mut d = xa - x[b as usize];
+                                let slots = head[c] as usize..head[c + 1] as usize;
+                                // Only the grains b > a (a cell's grains are in order).
+                                let m = &members[slots.clone()];
+                                let first = m.partition_point(|&b| b as usize <= a);
+                                let (xs, rs) = (&member_x[slots.clone()], &member_r[slots]);
+                                for ((&b, xb), rb) in m.iter().zip(xs).zip(rs).skip(first) {
+                                    let mut d = xa - xb;
                                     wrap(&mut d, width, period_x);
-                                    let rc = r[a] + r[b as usize] + skin;
-                                    if d.norm_squared() < rc * rc {
-                                        near.push(b);
-                                    }
+                                    let rc = ra + rb + skin;
+                                    // Pushed, then dropped if too far: no branch on it.
+                                    let within = d.norm_squared() < rc * rc;
+                                    near.push(b);
+                                    near.truncate(near.len() - usize::from(!within));
                                 }
                             }
                         }

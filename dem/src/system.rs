@@ -501,7 +501,7 @@ fn pair_kernel<N: NormalModel, T: TangentialModel, R: RollingModel>(
 ) -> Option<PairForce> {
     let (gi, gj) = (&g[i as usize], &g[j as usize]);
     let mut d = gi.x - gj.x;
-    d.y = wrap_dy(d.y, width);
+    d.y = min_image(d.y, width);
     let rs = gi.r + gj.r;
     let d2 = d.norm_squared();
     if d2 < rs * rs && d2 > 0.0 {
@@ -849,18 +849,6 @@ fn cross_pairs(pairs: &[[u32; 2]], bounds: &[(usize, usize)]) -> Vec<u32> {
     cross
 }
 
-/// [`min_image`] of a y-difference, bit for bit, without its `round` call (a libm call on
-/// baseline x86-64) for a difference well inside [−W/2, W/2): there round(dy/W) = ±0 and
-/// dy − W·(±0) = dy + 0 (which turns −0 into +0, as the full formula does).
-#[inline(always)]
-fn wrap_dy(dy: f64, width: f64) -> f64 {
-    if dy.abs() < 0.49 * width {
-        dy + 0.0
-    } else {
-        min_image(dy, width)
-    }
-}
-
 /// y − W floor(y/W), bit for bit, without the `floor` call for y well inside [0, W) (there
 /// floor(y/W) = ±0, and y − W·(±0) = y + 0).
 #[inline(always)]
@@ -1064,7 +1052,7 @@ mod tests {
         for v in values {
             let full_dy = v - w * (v / w).round();
             let full_y = v - w * (v / w).floor();
-            assert_eq!(wrap_dy(v, w).to_bits(), full_dy.to_bits(), "dy = {v:e}");
+            assert_eq!(min_image(v, w).to_bits(), full_dy.to_bits(), "dy = {v:e}");
             assert_eq!(wrap_y(v, w).to_bits(), full_y.to_bits(), "y = {v:e}");
         }
     }
