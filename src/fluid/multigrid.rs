@@ -202,6 +202,25 @@ impl Level {
         xy
     }
 
+    /// What the sweeps read and write, borrowed apart: the matrix, b, the diagonal's slots,
+    /// 1/diagonal, x and the lower-triangle numerators, each of the level's n rows.
+    #[allow(clippy::type_complexity)]
+    fn sweep_parts(&mut self) -> (CsrRef<'_>, &[f64], &[usize], &[f64], &mut [f64], &mut [f64]) {
+        let n = self.n;
+        (
+            CsrRef {
+                ptr: &self.row_ptr[..=n],
+                col: &self.col,
+                val: &self.val,
+            },
+            &self.b[..n],
+            &self.diag[..n],
+            &self.inv_diag[..n],
+            &mut self.x[..n],
+            &mut self.lower[..n],
+        )
+    }
+
     /// The forward Gauss–Seidel sweep from x = 0, which every cycle starts with: the
     /// columns right of the diagonal (and the diagonal) still multiply zeros, so only the
     /// strict lower triangle is visited, x_r = (b_r − Σ_{c<r} a_rc x_c)/a_rr, the sum in
@@ -211,14 +230,7 @@ impl Level {
     /// term of row r on a grid, is taken from a register instead of reloaded from its store,
     /// which is on the sweep's critical path.
     fn sweep_from_zero(&mut self) {
-        let n = self.n;
-        let m = CsrRef {
-            ptr: &self.row_ptr[..=n],
-            col: &self.col,
-            val: &self.val,
-        };
-        let (b, diag, inv) = (&self.b[..n], &self.diag[..n], &self.inv_diag[..n]);
-        let (x, lower) = (&mut self.x[..n], &mut self.lower[..n]);
+        let (n, (m, b, diag, inv, x, lower)) = (self.n, self.sweep_parts());
         let mut newest = 0.0;
         for r in 0..n {
             let (s, d) = (m.ptr[r], diag[r]);
@@ -243,14 +255,7 @@ impl Level {
     /// has not reached, so only the part from column r + 1 on waits for the newest value
     /// x_{r+1}, which (as in [`Level::sweep_from_zero`]) comes from a register.
     fn sweep_backward(&mut self) {
-        let n = self.n;
-        let m = CsrRef {
-            ptr: &self.row_ptr[..=n],
-            col: &self.col,
-            val: &self.val,
-        };
-        let (b, diag, inv) = (&self.b[..n], &self.diag[..n], &self.inv_diag[..n]);
-        let x = &mut self.x[..n];
+        let (n, (m, b, diag, inv, x, _)) = (self.n, self.sweep_parts());
         let mut newest = 0.0;
         for r in (0..n).rev() {
             let (s, d, e) = (m.ptr[r], diag[r], m.ptr[r + 1]);
