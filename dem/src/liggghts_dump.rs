@@ -8,7 +8,8 @@
 //! LIGGGHTS lost (it left the box) is NaN in the particle variables from then on.
 //!
 //! The wall time of the LIGGGHTS run (`Loop time of T on P procs ...` in its log, if given)
-//! becomes the file's `wall_time`, and P its `threads`.
+//! becomes the file's `wall_time`, and P its `threads`; the file has no `cpu_time` (the
+//! converter's own CPU is not LIGGGHTS'), so its cost reads as T × P core-seconds.
 //!
 //! A malformed or truncated dump stops the conversion with an [`Error::Format`] naming the
 //! file and line; the frames converted before it stay in the output, which is then a
@@ -295,7 +296,7 @@ pub fn convert(
         last = (ff.front, ff.height);
     }
     let frames = w.frames();
-    w.finish(loop_time.map(|l| l.0).unwrap_or(f64::NAN))?;
+    w.finish_converted(loop_time.map(|l| l.0).unwrap_or(f64::NAN))?;
     Ok(ConvertInfo {
         frames,
         grains: n,
@@ -380,6 +381,39 @@ mod tests {
         assert_eq!(time, &vec![0.0, 1000.0 * dt]);
         let pz = &vars.iter().find(|(n, _)| n == "pz").unwrap().1;
         assert_eq!(pz, &vec![0.003, 0.001, 0.002, 0.001]);
+    }
+
+    /// Pins a cost bug: the converted file carried the converter's own CPU time as
+    /// `cpu_time` (1.02 s for a 62.9 s LIGGGHTS run), which the report took for LIGGGHTS'
+    /// cost (0.02 × cfddem's).
+    #[test]
+    fn a_converted_run_carries_liggghts_wall_time_and_not_the_converters_cpu_time() {
+        let _serial = crate::serial_files_and_children();
+        let text = include_str!("../../cases/test_collapse_tiny.toml");
+        let case = Case::from_toml(text).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let dumps = dir.path().join("dump");
+        std::fs::create_dir(&dumps).unwrap();
+        std::fs::write(dumps.join("dump.0.txt"), dump_text(0, 0.003)).unwrap();
+        std::fs::write(dumps.join("dump.1000.txt"), dump_text(1000, 0.002)).unwrap();
+        let log = dir.path().join("log.liggghts");
+        std::fs::write(
+            &log,
+            "Loop time of 62.8937 on 2 procs for 50000 steps with 2 atoms\n",
+        )
+        .unwrap();
+        let out = dir.path().join("run.nc");
+        convert(&case, text, &dumps, Some(&log), &out).unwrap();
+        let f = netcdf::open(&out).unwrap();
+        let names: Vec<String> = f.attributes().map(|a| a.name().to_string()).collect();
+        assert!(!names.iter().any(|n| n == "cpu_time"), "{names:?}");
+        let wall = f.attribute("wall_time").unwrap().value().unwrap();
+        assert!(matches!(wall, netcdf::AttributeValue::Double(t) if t == 62.8937));
+        let threads = f.attribute("threads").unwrap().value().unwrap();
+        assert!(
+            matches!(threads, netcdf::AttributeValue::Longlong(2)),
+            "{threads:?}"
+        );
     }
 
     #[test]

@@ -509,6 +509,17 @@ impl Writer {
     /// Writes the global attributes `wall_time` (s), `cpu_time` (s) and `frames`, and closes
     /// the file.
     pub fn finish(self, wall_time_s: f64) -> Result<()> {
+        self.close(wall_time_s, true)
+    }
+
+    /// [`Writer::finish`] for a file converted from another code's run (LIGGGHTS' dumps):
+    /// `wall_time` is that run's, and no `cpu_time` is written, since the CPU this process
+    /// used converting is not the run's (readers then fall back on wall time × threads).
+    pub fn finish_converted(self, wall_time_s: f64) -> Result<()> {
+        self.close(wall_time_s, false)
+    }
+
+    fn close(self, wall_time_s: f64, own_cpu: bool) -> Result<()> {
         let Writer {
             mut file,
             path,
@@ -518,7 +529,7 @@ impl Writer {
         } = self;
         let nc = |e: netcdf::Error| nc_error(&path, e);
         file.add_attribute("wall_time", wall_time_s).map_err(nc)?;
-        if let (Some(start), Some(now)) = (cpu_start, super::process_cpu_time()) {
+        if let (true, Some(start), Some(now)) = (own_cpu, cpu_start, super::process_cpu_time()) {
             file.add_attribute("cpu_time", now - start).map_err(nc)?;
         }
         let frames = i64::try_from(frames).unwrap_or(i64::MAX);
