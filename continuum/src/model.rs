@@ -193,12 +193,7 @@ pub fn grain_cfl_time_step(grid: &Grid2, c: &[f64], vel: &fluid::Velocity, cfl: 
             }
         }
     }
-    let rate = um / grid.dx + wm / grid.dz;
-    if rate == 0.0 {
-        f64::INFINITY
-    } else {
-        cfl / rate
-    }
+    fluid::courant_step(grid, um, wm, cfl)
 }
 
 /// The fluid solver's view of the properties (the gate blocks its faces while closed).

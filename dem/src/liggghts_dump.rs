@@ -354,9 +354,8 @@ mod tests {
         )
     }
 
-    #[test]
-    fn a_truncated_last_dump_keeps_the_frames_before_it() {
-        let _serial = crate::serial_files_and_children();
+    /// The tiny case and a temporary directory holding its two full dumps (steps 0 and 1000).
+    fn two_dumps() -> (&'static str, Case, tempfile::TempDir, std::path::PathBuf) {
         let text = include_str!("../../cases/test_collapse_tiny.toml");
         let case = Case::from_toml(text).unwrap();
         let dir = tempfile::tempdir().unwrap();
@@ -364,6 +363,13 @@ mod tests {
         std::fs::create_dir(&dumps).unwrap();
         std::fs::write(dumps.join("dump.0.txt"), dump_text(0, 0.003)).unwrap();
         std::fs::write(dumps.join("dump.1000.txt"), dump_text(1000, 0.002)).unwrap();
+        (text, case, dir, dumps)
+    }
+
+    #[test]
+    fn a_truncated_last_dump_keeps_the_frames_before_it() {
+        let _serial = crate::serial_files_and_children();
+        let (text, case, dir, dumps) = two_dumps();
         let cut = dump_text(2000, 0.001);
         std::fs::write(dumps.join("dump.2000.txt"), &cut[..cut.len() - 30]).unwrap();
         let out = dir.path().join("run.nc");
@@ -389,13 +395,7 @@ mod tests {
     #[test]
     fn a_converted_run_carries_liggghts_wall_time_and_not_the_converters_cpu_time() {
         let _serial = crate::serial_files_and_children();
-        let text = include_str!("../../cases/test_collapse_tiny.toml");
-        let case = Case::from_toml(text).unwrap();
-        let dir = tempfile::tempdir().unwrap();
-        let dumps = dir.path().join("dump");
-        std::fs::create_dir(&dumps).unwrap();
-        std::fs::write(dumps.join("dump.0.txt"), dump_text(0, 0.003)).unwrap();
-        std::fs::write(dumps.join("dump.1000.txt"), dump_text(1000, 0.002)).unwrap();
+        let (text, case, dir, dumps) = two_dumps();
         let log = dir.path().join("log.liggghts");
         std::fs::write(
             &log,

@@ -234,6 +234,12 @@ pub fn acceleration(grid: &Grid2, bc: &Boundaries, vel: &mut Velocity, dt: f64, 
 /// if a velocity is NaN.
 pub fn cfl_time_step(grid: &Grid2, vel: &Velocity, cfl: f64) -> f64 {
     let (um, wm) = vel.max_speeds();
+    courant_step(grid, um, wm, cfl)
+}
+
+/// Δt = cfl / (um/dx + wm/dz) for the largest speeds |u| ≤ um, |w| ≤ wm (m/s) of the faces
+/// that set the step: infinite at rest, NaN if a speed is NaN.
+pub fn courant_step(grid: &Grid2, um: f64, wm: f64, cfl: f64) -> f64 {
     let rate = um / grid.dx + wm / grid.dz;
     if rate.is_nan() {
         f64::NAN

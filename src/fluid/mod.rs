@@ -49,7 +49,7 @@ pub mod sparse;
 pub mod temperature;
 pub mod viscous;
 
-pub use advection::{acceleration, advection, cfl_time_step, Forces};
+pub use advection::{acceleration, advection, cfl_time_step, courant_step, Forces};
 pub use boundary::{Blocked, Boundaries, Boundary, Slip, SlipMode};
 pub use projection::{Partner, Projection, ProjectionInfo, ProjectionInput, ProjectionParams};
 pub use solver::{Fluid, Properties, StepInfo, StepParams};
