@@ -92,6 +92,9 @@ pub struct Config {
     pub ramp: Option<Ramp>,
     /// Tolerances of both linear solves.
     pub solver: SolverParams,
+    /// The viscous solve's own tolerance (`None`: `solver`'s) in the last pass of a step
+    /// (the passes before it solve both systems to [`Picard::predictor`]).
+    pub viscous_tolerance: Option<f64>,
     /// How both linear systems are solved.
     pub method: SolverMethod,
 }
@@ -395,9 +398,16 @@ impl Model {
             _ => self.update_properties(),
         }
         // fluid: advection, acceleration, viscous_term, projection
+        let viscous = SolverParams {
+            tolerance: self
+                .config
+                .viscous_tolerance
+                .unwrap_or(self.config.solver.tolerance),
+            ..self.config.solver
+        };
         let params = StepParams {
             dt,
-            viscous: self.config.solver,
+            viscous,
             projection: self.config.solver,
             advect: true,
         };

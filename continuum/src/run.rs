@@ -127,6 +127,7 @@ pub fn config(case: &Case, grid: &Grid2) -> Result<Config> {
             tolerance: spec.solver.tolerance,
             max_refinements: spec.solver.max_refinements,
         },
+        viscous_tolerance: spec.solver.viscous_tolerance,
         method: spec.solver.method,
     })
 }

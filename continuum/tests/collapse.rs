@@ -4,7 +4,9 @@
 //! out and stopped. On the tiny test case, the result does not depend on the thread count.
 mod common;
 
+use grainlab::grid::{Grid2, Location};
 use grainlab::io::writer::{read_all_variables, read_global_attributes, VOLATILE_ATTRS};
+use std::f64::consts::PI;
 use std::process::Command;
 
 fn continuum(args: &[&str]) -> std::process::Output {
@@ -264,4 +266,101 @@ fn euler_and_picard_converge_at_first_order_and_picard_errs_less() {
     };
     let (euler, picard) = (ladder("euler"), ladder("picard"));
     assert!(picard < 0.5 * euler, "picard {picard:e}, euler {euler:e}");
+}
+
+/// With `step_cfl` (the model's `grain_cfl`) above `cfl` the momentum advection is
+/// sub-cycled at `cfl`. The scene: a periodic channel with no grains (so the step is
+/// `max_dt`) whose walls move with a uniform stream U that carries a cellular flow
+/// ψ = a sin(2πx/L) sin(πz/H), a ≪ U L (its w is a shear wave). Over one period (the pattern
+/// carried L), steps at the Courant number 2 give the w of steps at their sub-steps' Courant
+/// number (6 sub-steps of 1/3 each; the same steps without sub-cycling) to 2 % of its norm
+/// (measured 0.8 %: what is left is the splitting, the projection after 6 sub-steps or
+/// after each),
+/// while the same steps with the fluid's sub-cycling switched off run away within the
+/// period. (The pattern is not kept exactly by either: the explicit advection slowly
+/// amplifies a smooth mode at every Courant number, docs/continuum.md, "Momentum
+/// advection".)
+#[test]
+fn advection_is_sub_cycled_when_step_cfl_exceeds_cfl() {
+    use grainlab::fluid::{Boundaries, Boundary};
+    use grainlab_continuum::model::{Model, Setup};
+    let (nx, nz, h) = (32, 8, 1e-3);
+    let g = Grid2 {
+        nx,
+        nz,
+        dx: h,
+        dz: h,
+    };
+    let (l, height, stream, a) = (nx as f64 * h, nz as f64 * h, 1.0, 1e-5);
+    let psi = |x: f64, z: f64| a * (2.0 * PI * x / l).sin() * (PI * z / height).sin();
+    // the steps of one period at the Courant number `courant`, sub-cycled or not
+    let period = |courant: f64, sub_cycle: bool| {
+        let dt = courant * h / stream;
+        let mut config = common::glass_config(2e-3, 1e3, dt);
+        if sub_cycle {
+            config.grain_cfl = Some(courant);
+        } else {
+            // the Courant step of every face just above max_dt: max_dt sets the step
+            config.cfl = 1.05 * courant;
+        }
+        let setup = Setup {
+            grid: g,
+            bc: Boundaries {
+                left: Boundary::Periodic,
+                right: Boundary::Periodic,
+                bottom: Boundary::Wall { velocity: stream },
+                top: Boundary::Wall { velocity: stream },
+            },
+            gravity: (0.0, 0.0),
+            fraction: vec![0.0; g.len()],
+            gate: None,
+        };
+        let mut m = Model::new(setup, config).unwrap();
+        // the discretely divergence-free velocity of ψ at the corners
+        for k in 0..nz {
+            for i in 0..=nx {
+                let (x, z) = (i as f64 * h, k as f64 * h);
+                m.fluid.vel.u[g.idx_at(Location::FaceX, i, k)] =
+                    stream + (psi(x, z + h) - psi(x, z)) / h;
+            }
+        }
+        for k in 0..=nz {
+            for i in 0..nx {
+                let (x, z) = (i as f64 * h, k as f64 * h);
+                m.fluid.vel.w[g.idx_at(Location::FaceZ, i, k)] = -(psi(x + h, z) - psi(x, z)) / h;
+            }
+        }
+        let w0 = m.fluid.vel.w.clone();
+        let steps = (nx as f64 / courant).round() as usize;
+        let mut at_max_dt = 0;
+        for _ in 0..steps {
+            let r = m.step(f64::INFINITY)?;
+            at_max_dt += usize::from((r.dt - dt).abs() < 1e-12 * dt);
+        }
+        assert!(
+            !sub_cycle || at_max_dt == steps,
+            "{at_max_dt} of {steps} at max_dt"
+        );
+        Ok::<_, grainlab_continuum::Error>((w0, m.fluid.vel.w, at_max_dt == steps))
+    };
+    let norm = |w: &[f64]| w.iter().map(|w| w * w).sum::<f64>().sqrt();
+    let (w0, fine, all) = period(1.0 / 3.0, false).unwrap();
+    assert!(all, "the steps at 1/3 are max_dt");
+    let (_, sub, _) = period(2.0, true).unwrap();
+    let diff: Vec<f64> = sub.iter().zip(&fine).map(|(a, b)| a - b).collect();
+    let (gap, kept) = (norm(&diff) / norm(&fine), norm(&fine) / norm(&w0));
+    eprintln!(
+        "sub-cycled against steps at 1/3: {gap:.2e} of its norm (the pattern kept × {kept:.3})"
+    );
+    assert!(gap < 0.02, "{gap}");
+    // the control: the same steps without the sub-cycling run away (the run stops, or the
+    // flow's own Courant step falls below max_dt)
+    match period(2.0, false) {
+        Err(e) => eprintln!("without sub-cycling: {e}"),
+        Ok((_, w, all)) => {
+            let grown = norm(&w) / norm(&w0);
+            eprintln!("without sub-cycling: w × {grown:.3e}, every step at max_dt: {all}");
+            assert!(!all || grown > 10.0, "not run away: w × {grown}");
+        }
+    }
 }

@@ -40,6 +40,7 @@ pub fn glass_config(d: f64, max_viscosity: f64, max_dt: f64) -> Config {
         extrapolate: None,
         ramp: None,
         solver: SolverParams::default(),
+        viscous_tolerance: None,
         method: SolverMethod::default(),
     }
 }

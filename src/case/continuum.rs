@@ -46,6 +46,9 @@
 //! # linear solves: method "multigrid" (MG-PCG, O(N)) | "cholesky" (sparse direct: the results
 //! # of grainlab before issue 14, bit for bit); max_refinements is the direct solve's only
 //! solver = { method = "multigrid", tolerance = 1e-9, max_refinements = 3 }
+//! # the viscous solve's own tolerance (default: tolerance): the pressure solve's residual is
+//! # the divergence left, so the grain mass; the viscous one's only the step's momentum
+//! solver = { tolerance = 1e-7, viscous_tolerance = 1e-5 }
 //! ```
 use super::{positive, BoundExceeded, Bounds, Case};
 use crate::closures::suspension::SuspensionSpec;
@@ -304,6 +307,12 @@ pub struct SolverSpec {
     /// Largest relative residual ‖b − A x‖/‖b‖ accepted (default 1e-9).
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
+    /// The viscous solve's own largest relative residual (default: `tolerance`). The
+    /// pressure solve sets the mass balance (its residual is the divergence left in the
+    /// velocity), the viscous solve only the momentum of a step, whose error a residual r
+    /// makes is about r |u*|: a looser viscous tolerance leaves the grain mass to round-off.
+    #[serde(default)]
+    pub viscous_tolerance: Option<f64>,
     /// Iterative-refinement steps allowed (default 3).
     #[serde(default = "default_refinements")]
     pub max_refinements: usize,
@@ -322,6 +331,7 @@ impl Default for SolverSpec {
         SolverSpec {
             method: Default::default(),
             tolerance: default_tolerance(),
+            viscous_tolerance: None,
             max_refinements: default_refinements(),
         }
     }
@@ -563,12 +573,17 @@ impl Continuum {
         {
             positive("continuum.walls.creep_speed", v)?;
         }
-        let t = self.solver.tolerance;
-        if !(t > 0.0 && t <= 1e-3) {
-            return Err(Error::value(
-                "continuum.solver.tolerance",
-                format!("= {t} must lie in (0, 1e-3]"),
-            ));
+        let tolerances = [
+            ("continuum.solver.tolerance", Some(self.solver.tolerance)),
+            (
+                "continuum.solver.viscous_tolerance",
+                self.solver.viscous_tolerance,
+            ),
+        ];
+        for (key, t) in tolerances {
+            if let Some(t) = t.filter(|t| !(*t > 0.0 && *t <= 1e-3)) {
+                return Err(Error::value(key, format!("= {t} must lie in (0, 1e-3]")));
+            }
         }
         if self.solver.max_refinements > 20 {
             return Err(Error::value(
@@ -930,6 +945,14 @@ output_interval = 0.01
                 "continuum.walls.creep_speed",
             ),
             ("solver = { tolerance = 0.5 }", "continuum.solver.tolerance"),
+            (
+                "solver = { viscous_tolerance = 0.0 }",
+                "continuum.solver.viscous_tolerance",
+            ),
+            (
+                "solver = { viscous_tolerance = 1e-2 }",
+                "continuum.solver.viscous_tolerance",
+            ),
         ] {
             let e = with(table).unwrap_err().to_string();
             assert!(e.contains(key), "{table}: {e}");
