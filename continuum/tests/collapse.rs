@@ -364,3 +364,36 @@ fn advection_is_sub_cycled_when_step_cfl_exceeds_cfl() {
         }
     }
 }
+
+/// `solver.viscous_tolerance` is the viscous solve's stopping point and not the pressure's:
+/// over the first 30 steps of the small collapse at 8 cells per L0 (Euler steps) every
+/// viscous residual is at most 1e-4 and some are above the pressure's 1e-9, which every
+/// pressure residual meets.
+#[test]
+fn the_viscous_solve_stops_at_its_own_tolerance() {
+    let text = std::fs::read_to_string(common::case_path("collapse_dry_small.toml")).unwrap();
+    let text = text.split("\n[continuum]").next().unwrap();
+    let table = "solver = { tolerance = 1e-9, viscous_tolerance = 1e-4 }";
+    let case =
+        grainlab::case::Case::from_toml(&format!("{text}\n[continuum]\nresolution = 8\n{table}\n"))
+            .unwrap();
+    let grid = grainlab_continuum::run::grid(&case).unwrap();
+    let setup = grainlab_continuum::run::collapse_setup(&case, &grid).unwrap();
+    let config = grainlab_continuum::run::config(&case, &grid).unwrap();
+    let mut m = grainlab_continuum::model::Model::new(setup, config).unwrap();
+    m.open_gate();
+    let mut loose = 0;
+    for _ in 0..30 {
+        let r = m.step(f64::INFINITY).unwrap().fluid;
+        let (viscous, pressure) = (r.viscous.solve.residual, r.projection.solve.residual);
+        assert!(
+            viscous <= 1e-4 && pressure <= 1e-9,
+            "{viscous:e}, {pressure:e}"
+        );
+        loose += usize::from(viscous > 1e-9);
+    }
+    assert!(
+        loose > 0,
+        "every viscous solve went down to the pressure's tolerance"
+    );
+}
