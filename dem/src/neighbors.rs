@@ -169,10 +169,12 @@ impl NeighborList {
             x0 = 0.0;
         }
         let (mut nx, ny, nz, cut) = cell_counts(x1 - x0, z1 - z0, width, cut, n);
+        let ny = one_cell_if_all_neighbours(ny);
         // Periodic in x: whole cells of at least `cut` across the period.
         let cx = match period_x {
             Some(l) => {
                 nx = ((l / cut).floor().max(1.0) as usize).min(nx.max(1));
+                nx = one_cell_if_all_neighbours(nx);
                 l / nx as f64
             }
             None => cut,
@@ -238,48 +240,62 @@ impl NeighborList {
                 .collect(),
         };
         let skin = self.skin;
-        // The search, by chunks of grains (one output vector each, not one per grain),
-        // concatenated in order.
+        // The search, by chunks of slots in cell order (one output vector each): each grain
+        // against the grains after it in its own cell and those of its cell's forward
+        // neighbours (`forward_runs`), so that every pair of candidates is tested once and no
+        // cell is searched for the grains beyond an index.
         const CHUNK: usize = 128;
-        let parts: Vec<Vec<[u32; 2]>> = (0..n.div_ceil(CHUNK))
+        let binned = head[ncell] as usize;
+        let parts: Vec<Vec<[u32; 2]>> = (0..binned.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
-                let (mut out, mut near) = (Vec::new(), Vec::new());
-                for a in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                    let Some(cell) = cells[a] else {
-                        continue;
+                let mut out = Vec::new();
+                let (mut cell, mut runs) = (usize::MAX, Vec::new());
+                for sa in c * CHUNK..((c + 1) * CHUNK).min(binned) {
+                    let a = members[sa];
+                    if cells[a as usize] != Some(cell) {
+                        cell = cells[a as usize].unwrap_or_default();
+                        let (i, j, k) = (cell % nx, cell / nx % ny, cell / (nx * ny));
+                        let kk = k.saturating_sub(1)..=(k + 1).min(nz - 1);
+                        let neighbours = kk.flat_map(|kk| {
+                            let xs = &xoff[i];
+                            yoff[j]
+                                .iter()
+                                .flat_map(move |&jj| xs.iter().map(move |&ii| lin(ii, jj, kk)))
+                        });
+                        forward_runs(cell, neighbours, &mut runs);
+                    }
+                    let (xa, ra) = (member_x[sa], member_r[sa]);
+                    // The rest of its own cell, merged with the forward run that follows it.
+                    let own_end = match runs.first() {
+                        Some(&(lo, hi)) if lo == cell + 1 => hi,
+                        _ => cell + 1,
                     };
-                    let (i, j, k) = (cell % nx, cell / nx % ny, cell / (nx * ny));
-                    let (xa, ra) = (x[a], r[a]);
-                    near.clear();
-                    for kk in k.saturating_sub(1)..=(k + 1).min(nz - 1) {
-                        for &jj in &yoff[j] {
-                            for &ii in &xoff[i] {
-                                let c = lin(ii, jj, kk);
-                                let slots = head[c] as usize..head[c + 1] as usize;
-                                // Only the grains b > a (a cell's grains are in order).
-                                let m = &members[slots.clone()];
-                                let first = m.partition_point(|&b| b as usize <= a);
-                                let (xs, rs) = (&member_x[slots.clone()], &member_r[slots]);
-                                for ((&b, xb), rb) in m.iter().zip(xs).zip(rs).skip(first) {
-                                    let mut d = xa - xb;
-                                    wrap(&mut d, width, period_x);
-                                    let rc = ra + rb + skin;
-                                    // Pushed, then dropped if too far: no branch on it.
-                                    let within = d.norm_squared() < rc * rc;
-                                    near.push(b);
-                                    near.truncate(near.len() - usize::from(!within));
-                                }
-                            }
+                    let rest = usize::from(own_end > cell + 1);
+                    let slots = std::iter::once(sa + 1..head[own_end] as usize).chain(
+                        runs[rest..]
+                            .iter()
+                            .map(|&(lo, hi)| head[lo] as usize..head[hi] as usize),
+                    );
+                    for slots in slots {
+                        let m = &members[slots.clone()];
+                        let (xs, rs) = (&member_x[slots.clone()], &member_r[slots]);
+                        for ((&b, xb), rb) in m.iter().zip(xs).zip(rs) {
+                            // The bits of the old search's x_i − x_j and r_i + r_j + skin, i < j.
+                            let mut d = xa - xb;
+                            wrap(&mut d, width, period_x);
+                            let rc = ra + rb + skin;
+                            // Pushed, then dropped if too far: no branch on it.
+                            let within = d.norm_squared() < rc * rc;
+                            out.push([a.min(b), a.max(b)]);
+                            out.truncate(out.len() - usize::from(!within));
                         }
                     }
-                    near.sort_unstable();
-                    out.extend(near.iter().map(|&b| [a as u32, b]));
                 }
                 out
             })
             .collect();
-        let pairs = parts.concat();
+        let pairs = sorted_pairs(&parts, n);
         // The two remaining passes over the pairs are independent: on two threads, one
         // carries the histories over while the other builds the incidence lists.
         let ((hist, bridge, touching), (offsets, incident)) = rayon::join(
@@ -349,6 +365,50 @@ impl NeighborList {
             });
         (hist, bridge, touching)
     }
+}
+
+/// The runs of consecutive cells, as half-open ranges (first cell, one past the last), of the
+/// `neighbours` of `cell` beyond it in the cells' linear order, sorted (into `runs`). The
+/// neighbour relation is symmetric, so each pair of neighbouring cells is searched from one
+/// of them only; a run's grains are contiguous in the binning's slots.
+fn forward_runs(
+    cell: usize,
+    neighbours: impl Iterator<Item = usize>,
+    runs: &mut Vec<(usize, usize)>,
+) {
+    let mut after: Vec<usize> = neighbours.filter(|&c| c > cell).collect();
+    after.sort_unstable();
+    after.dedup();
+    runs.clear();
+    for c in after {
+        match runs.last_mut() {
+            Some(run) if run.1 == c => run.1 = c + 1,
+            _ => runs.push((c, c + 1)),
+        }
+    }
+}
+
+/// The pairs of the search (each once, as (i, j) with i < j, in any order) sorted by (i, j),
+/// by a counting sort on i and a sort of each grain's few j.
+fn sorted_pairs(parts: &[Vec<[u32; 2]>], n: usize) -> Vec<[u32; 2]> {
+    let mut start = vec![0u32; n + 1];
+    for p in parts.iter().flatten() {
+        start[p[0] as usize + 1] += 1;
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut pairs = vec![[0u32; 2]; start[n] as usize];
+    for p in parts.iter().flatten() {
+        let s = &mut fill[p[0] as usize];
+        pairs[*s as usize] = *p;
+        *s += 1;
+    }
+    for w in start.windows(2) {
+        pairs[w[0] as usize..w[1] as usize].sort_unstable_by_key(|p| p[1]);
+    }
+    pairs
 }
 
 /// Per-grain incidence lists (CSR, [`NeighborList::offsets`]) of the sorted `pairs` of `n`
@@ -481,13 +541,13 @@ impl NeighborList {
 mod tests {
     use super::*;
 
-    /// Brute-force list for comparison.
-    fn brute(x: &[V3], r: &[f64], width: f64, skin: f64) -> Vec<[u32; 2]> {
+    /// Brute-force list for comparison (periodic in y, and in x with `period_x`).
+    fn brute(x: &[V3], r: &[f64], width: f64, skin: f64, period_x: Option<f64>) -> Vec<[u32; 2]> {
         let mut v = Vec::new();
         for a in 0..x.len() {
             for b in a + 1..x.len() {
                 let mut d = x[a] - x[b];
-                d.y = min_image(d.y, width);
+                wrap(&mut d, width, period_x);
                 let rc = r[a] + r[b] + skin;
                 if d.norm_squared() < rc * rc {
                     v.push([a as u32, b as u32]);
@@ -514,9 +574,56 @@ mod tests {
             let r: Vec<f64> = (0..n).map(|_| 0.9e-3 + 0.2e-3 * rng.uniform()).collect();
             let mut nl = NeighborList::new(0.4e-3);
             nl.build(&x, &r, width);
-            assert_eq!(nl.pairs, brute(&x, &r, width, 0.4e-3), "width {width}");
+            assert_eq!(
+                nl.pairs,
+                brute(&x, &r, width, 0.4e-3, None),
+                "width {width}"
+            );
             assert_eq!(nl.incident.len(), 2 * nl.pairs.len());
         }
+    }
+
+    /// The same, periodic in x too (the shear cell): periods of 1, 2, 3 (one cell each: the
+    /// stencil covers the period), 4 and 11 cells of the cut, 2.6 mm.
+    #[test]
+    fn cell_list_finds_exactly_the_brute_force_pairs_periodic_in_x() {
+        let mut rng = grainlab::rng::SplitMix64::new(4);
+        for (length, width) in [
+            (0.003, 0.0075),
+            (0.006, 0.011),
+            (0.009, 0.004),
+            (0.011, 0.02),
+            (0.029, 0.011),
+        ] {
+            let n = 300;
+            let x: Vec<V3> = (0..n)
+                .map(|_| {
+                    V3::new(
+                        length * rng.uniform(),
+                        width * rng.uniform(),
+                        0.02 * rng.uniform(),
+                    )
+                })
+                .collect();
+            let r: Vec<f64> = (0..n).map(|_| 0.9e-3 + 0.2e-3 * rng.uniform()).collect();
+            let mut nl = NeighborList::periodic_x(0.4e-3, length);
+            nl.build(&x, &r, width);
+            let expected = brute(&x, &r, width, 0.4e-3, Some(length));
+            assert_eq!(nl.pairs, expected, "length {length}, width {width}");
+        }
+    }
+}
+
+/// The cell count along a period of `m` cells: 1 if m ≤ 3, where the stencil (a cell and
+/// its two periodic neighbours) covers the whole period anyway. The same candidates (the
+/// whole period) then come from one cell instead of three, in the search's inner loop a
+/// third as many ranges to visit (the slab four grains wide has 3 cells across; the list
+/// is the same, docs/benchmarks.md, "The neighbour build (dsort)").
+fn one_cell_if_all_neighbours(m: usize) -> usize {
+    if m <= 3 {
+        1
+    } else {
+        m
     }
 }
 
