@@ -370,17 +370,23 @@ impl NeighborList {
 /// The runs of consecutive cells, as half-open ranges (first cell, one past the last), of the
 /// `neighbours` of `cell` beyond it in the cells' linear order, sorted (into `runs`). The
 /// neighbour relation is symmetric, so each pair of neighbouring cells is searched from one
-/// of them only; a run's grains are contiguous in the binning's slots.
+/// of them only; a run's grains are contiguous in the binning's slots. The neighbours are
+/// distinct (each axis' periodic neighbours are).
 fn forward_runs(
     cell: usize,
     neighbours: impl Iterator<Item = usize>,
     runs: &mut Vec<(usize, usize)>,
 ) {
-    let mut after: Vec<usize> = neighbours.filter(|&c| c > cell).collect();
+    // At most the 26 other cells of the stencil (on the stack: this runs once per cell).
+    let (mut after, mut m) = ([0usize; 27], 0);
+    for c in neighbours.filter(|&c| c > cell) {
+        after[m] = c;
+        m += 1;
+    }
+    let after = &mut after[..m];
     after.sort_unstable();
-    after.dedup();
     runs.clear();
-    for c in after {
+    for &c in after.iter() {
         match runs.last_mut() {
             Some(run) if run.1 == c => run.1 = c + 1,
             _ => runs.push((c, c + 1)),
