@@ -621,10 +621,10 @@ mod tests {
 }
 
 /// The cell count along a period of `m` cells: 1 if m ≤ 3, where the stencil (a cell and
-/// its two periodic neighbours) covers the whole period anyway. The same candidates (the
-/// whole period) then come from one cell instead of three, in the search's inner loop a
-/// third as many ranges to visit (the slab four grains wide has 3 cells across; the list
-/// is the same, docs/benchmarks.md, "The neighbour build (dsort)").
+/// its two periodic neighbours) covers the whole period anyway. The same candidates then lie
+/// in one cell instead of three, so in fewer, longer runs of slots (the slabs 4 and 5 grains
+/// wide have 3 cells across; the list is the same, docs/benchmarks.md, "One core: the
+/// neighbour build (dsort)").
 fn one_cell_if_all_neighbours(m: usize) -> usize {
     if m <= 3 {
         1
