@@ -210,9 +210,9 @@ fn coarse_collapse_loses_no_grains_through_the_open_top() {
     assert!(change.abs() < 1e-9, "{change}");
 }
 
-/// The small collapse at 8 cells per L0 up to `end` (s) with `table` appended to its case
-/// file (a `[continuum]` table): the front (m, on the computational grid) and φ per cell.
-fn coarse_collapse(table: &str, end: f64) -> (f64, Vec<f64>) {
+/// The small collapse at 8 cells per L0 with `table` appended to its case file (a
+/// `[continuum]` table), ending at `end` (s): the case and its model, the gate open.
+fn coarse_model(table: &str, end: f64) -> (grainlab::case::Case, grainlab_continuum::model::Model) {
     let text = std::fs::read_to_string(common::case_path("collapse_dry_small.toml")).unwrap();
     // The case's own `[continuum]` table (its last) gives way to `table`.
     let text = text.split("\n[continuum]").next().unwrap();
@@ -225,10 +225,17 @@ fn coarse_collapse(table: &str, end: f64) -> (f64, Vec<f64>) {
     let config = grainlab_continuum::run::config(&case, &grid).unwrap();
     let mut m = grainlab_continuum::model::Model::new(setup, config).unwrap();
     m.open_gate();
+    (case, m)
+}
+
+/// [`coarse_model`] run to `end`: the front (m, on the computational grid) and φ per cell.
+fn coarse_collapse(table: &str, end: f64) -> (f64, Vec<f64>) {
+    let (case, mut m) = coarse_model(table, end);
     while m.time < end {
         m.step(end - m.time).unwrap();
     }
     let phi = m.solid_fraction();
+    let grid = m.setup.grid;
     let front =
         grainlab::metrics::front_position(&grid, &phi, case.column.packing, case.mean_diameter());
     (front, phi)
@@ -371,17 +378,8 @@ fn advection_is_sub_cycled_when_step_cfl_exceeds_cfl() {
 /// pressure residual meets.
 #[test]
 fn the_viscous_solve_stops_at_its_own_tolerance() {
-    let text = std::fs::read_to_string(common::case_path("collapse_dry_small.toml")).unwrap();
-    let text = text.split("\n[continuum]").next().unwrap();
     let table = "solver = { tolerance = 1e-9, viscous_tolerance = 1e-4 }";
-    let case =
-        grainlab::case::Case::from_toml(&format!("{text}\n[continuum]\nresolution = 8\n{table}\n"))
-            .unwrap();
-    let grid = grainlab_continuum::run::grid(&case).unwrap();
-    let setup = grainlab_continuum::run::collapse_setup(&case, &grid).unwrap();
-    let config = grainlab_continuum::run::config(&case, &grid).unwrap();
-    let mut m = grainlab_continuum::model::Model::new(setup, config).unwrap();
-    m.open_gate();
+    let (_, mut m) = coarse_model(table, 1.0);
     let mut loose = 0;
     for _ in 0..30 {
         let r = m.step(f64::INFINITY).unwrap().fluid;
