@@ -45,10 +45,10 @@
 //! walls = { model = "coulomb", creep_speed = 1e-3 }
 //! # linear solves: method "multigrid" (MG-PCG, O(N)) | "cholesky" (sparse direct: the results
 //! # of grainlab before issue 14, bit for bit); max_refinements is the direct solve's only
-//! solver = { method = "multigrid", tolerance = 1e-9, max_refinements = 3 }
-//! # the viscous solve's own tolerance (default: tolerance): the pressure solve's residual is
-//! # the divergence left, so the grain mass; the viscous one's only the step's momentum
-//! solver = { tolerance = 1e-7, viscous_tolerance = 1e-5 }
+//! # viscous_tolerance: the viscous solve's own (default: tolerance); the pressure solve's
+//! # residual is the divergence left, so the grain mass; the viscous one's only the step's
+//! # momentum (collapse_dry_small: tolerance = 1e-7, viscous_tolerance = 1e-5)
+//! solver = { method = "multigrid", tolerance = 1e-9, viscous_tolerance = 1e-9, max_refinements = 3 }
 //! ```
 use super::{positive, BoundExceeded, Bounds, Case};
 use crate::closures::suspension::SuspensionSpec;
@@ -309,8 +309,10 @@ pub struct SolverSpec {
     pub tolerance: f64,
     /// The viscous solve's own largest relative residual (default: `tolerance`). The
     /// pressure solve sets the mass balance (its residual is the divergence left in the
-    /// velocity), the viscous solve only the momentum of a step, whose error a residual r
-    /// makes is about r |u*|: a looser viscous tolerance leaves the grain mass to round-off.
+    /// velocity), the viscous solve only the momentum of a step. A residual r bounds the
+    /// velocity's error only up to the system's condition number, which the viscosity
+    /// contrast makes large; what backs a looser viscous tolerance is the measured Δt → 0
+    /// ladder of docs/benchmarks.md ("Cheaper solves"): φ unchanged, grain mass to round-off.
     #[serde(default)]
     pub viscous_tolerance: Option<f64>,
     /// Iterative-refinement steps allowed (default 3).
