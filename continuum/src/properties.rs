@@ -257,7 +257,7 @@ fn along_wall(j: usize, n: usize, at: &dyn Fn(usize) -> f64) -> f64 {
 /// p/u_ε ~ 10⁴ Pa s m⁻¹ held the air of the first row of cells still where its no-slip
 /// resistance is ~10⁻² Pa s m⁻¹, so that the front could not push that air away, climbed
 /// over it and slid on it without friction (issue 13: the detached layer of the Coulomb-base
-/// collapse, docs/resolution.md, continuum/tests/front_jump.rs).
+/// collapse, docs/resolution.md, continuum/tests/physics/front_jump.rs).
 pub fn share_wall_friction(
     grid: &Grid2,
     c: &[f64],

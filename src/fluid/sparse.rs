@@ -326,7 +326,7 @@ pub enum SolverMethod {
 
 /// Below this many unknowns [`SolverMethod::Multigrid`] solves directly: the factorisation
 /// of a small system costs less than the CG iterations (the Bagnold ladder of
-/// continuum/tests/bagnold.rs, columns of 2 × 16 to 2 × 80 cells at Δt = 1e-2 s, ran 3.0 s
+/// continuum/tests/physics/bagnold.rs, columns of 2 × 16 to 2 × 80 cells at Δt = 1e-2 s, ran 3.0 s
 /// with multigrid against 0.65 s direct).
 pub const MULTIGRID_MIN_UNKNOWNS: usize = 1000;
 

@@ -35,7 +35,7 @@
 //! [`spec::RegularisationSpec`]) become laws: one `match` per family ([`build_friction`],
 //! [`build_regularisation`]). A new law is a file, a variant of its spec listed in its
 //! `examples()` (with its `model()` name and `validate()` arm), and one arm of that family's
-//! `match`; the registry-wide tests (tests/rheology_registry.rs) then test it with no new
+//! `match`; the registry-wide tests (tests/engines/rheology_registry.rs) then test it with no new
 //! test code.
 use crate::case::Case;
 use crate::error::{Error, Result};

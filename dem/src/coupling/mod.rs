@@ -20,7 +20,7 @@
 //! kick) these two half kicks are exactly velocity Verlet with F added to the contact and
 //! gravity forces, without any change to [`crate::system::System`]; a single kick Δt F/m
 //! after the step would instead leave every grain at rest with a spurious velocity ½ Δt F/m,
-//! and the drag would see it (`dem/tests/coupling_contact.rs`). The kick stops with [`grainlab::Error::NonFinite`] naming
+//! and the drag would see it (`dem/tests/physics/coupling_contact.rs`). The kick stops with [`grainlab::Error::NonFinite`] naming
 //! the grain if a velocity is no longer finite or exceeds [`OVERFLOW_SPEED`] — what the
 //! explicit scheme does once Δt_c β/m > 2.
 //! [`advance`] runs one interval of this sequence. The reverse coupling, the momentum source

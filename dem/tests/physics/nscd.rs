@@ -4,9 +4,8 @@
 //! a sphere whose rolling resistance stops its spin (a block: static below the friction
 //! angle, sliding above), Newton's impact law, a pile settled at a time step forty times the
 //! smooth DEM's bound (which the smooth DEM does not survive), and the case refusals.
-mod common;
 
-use common::*;
+use crate::common::*;
 use grainlab::case::Case;
 use grainlab_dem::contact::V3;
 use grainlab_dem::nscd::{Nscd, Settings};
@@ -214,8 +213,8 @@ fn a_pile_settles_at_forty_times_the_smooth_time_step_bound() {
     );
 }
 
-const SMALL: &str = include_str!("../../cases/collapse_dry_small.toml");
-const NSCD: &str = include_str!("../../cases/collapse_dry_small_nscd.toml");
+const SMALL: &str = include_str!("../../../cases/collapse_dry_small.toml");
+const NSCD: &str = include_str!("../../../cases/collapse_dry_small_nscd.toml");
 
 fn refusal(text: &str) -> String {
     Case::from_toml(text).unwrap_err().to_string()

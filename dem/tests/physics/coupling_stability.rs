@@ -4,8 +4,7 @@
 //! scheme, implicit in the drag, must stay bounded and settle at the terminal velocity for
 //! any Δt β/m. Light grains make Δt β/m large at ordinary steps, and their added mass makes
 //! the explicit treatment of the virtual-mass force unstable too (m_a/m > 1).
-mod coupling_common;
-use coupling_common::*;
+use crate::coupling_common::*;
 use grainlab::closures::{self, DragSpec, SchemeSpec};
 use grainlab::Error;
 use grainlab_dem::contact::V3;

@@ -11,9 +11,8 @@
 //!
 //! The grains start on a jittered simple cubic lattice of spacing a = d (π/6φ)^(1/3): the
 //! suspension is uniform at solid fraction φ from the first step.
-mod coupling_common;
 
-use coupling_common::{coupler, grains_in_slab, Dem};
+use crate::coupling_common::{coupler, grains_in_slab, Dem};
 use grainlab::closures::reference::{
     ergun_minimum_fluidisation, richardson_zaki_exponent, terminal_velocity, wen_yu_velocity,
 };
@@ -26,6 +25,7 @@ use grainlab_dem::cfd::{fluid_fraction, solid_fraction, Immersed, VolumeAveraged
 use grainlab_dem::contact::V3;
 use grainlab_dem::coupling::Coupler;
 use grainlab_dem::system::Wall;
+use rayon::prelude::*;
 
 const D: f64 = 1e-3;
 const RHO_S: f64 = 2500.0;
@@ -203,21 +203,27 @@ fn hindered_settling_follows_richardson_zaki() {
         (COUPLINGS[0], &[0.1, 0.2, 0.3, 0.4]),
         (COUPLINGS[1], &[0.2, 0.4]),
     ];
-    for (coupling, fractions) in ladders {
-        for &phi in fractions {
-            let (ratio, phi_a) = hindered_ratio(&drag, phi, coupling);
-            let rz = (1.0 - phi_a).powf(n);
-            println!(
-                "{}: φ = {phi_a:.3}: u/u_t = {ratio:.4}, Richardson–Zaki {rz:.4}, ratio {:.3}",
-                named(coupling),
-                ratio / rz
-            );
-            assert!(
-                (ratio / rz - 1.0).abs() < 0.1,
-                "{}: φ = {phi_a}: {ratio} vs {rz}",
-                named(coupling)
-            );
-        }
+    let cases: Vec<_> = ladders
+        .iter()
+        .flat_map(|&(coupling, fractions)| fractions.iter().map(move |&phi| (coupling, phi)))
+        .collect();
+    // Independent suspensions: run side by side, checked in order.
+    let ratios: Vec<_> = cases
+        .par_iter()
+        .map(|&(coupling, phi)| hindered_ratio(&drag, phi, coupling))
+        .collect();
+    for (&(coupling, _), (ratio, phi_a)) in cases.iter().zip(ratios) {
+        let rz = (1.0 - phi_a).powf(n);
+        println!(
+            "{}: φ = {phi_a:.3}: u/u_t = {ratio:.4}, Richardson–Zaki {rz:.4}, ratio {:.3}",
+            named(coupling),
+            ratio / rz
+        );
+        assert!(
+            (ratio / rz - 1.0).abs() < 0.1,
+            "{}: φ = {phi_a}: {ratio} vs {rz}",
+            named(coupling)
+        );
     }
 }
 
@@ -307,8 +313,13 @@ fn fluidisation_starts_at_the_ergun_velocity() {
         (DragSpec::DiFelice {}, COUPLINGS[0]),
         (DragSpec::Gidaspow {}, COUPLINGS[1]),
     ];
-    for (drag, coupling) in runs {
-        let (eps, points) = fluidisation(&drag, &fractions, coupling);
+    // The three sweeps are independent: run side by side (each is deterministic whatever the
+    // threads), checked in order.
+    let sweeps: Vec<_> = runs
+        .par_iter()
+        .map(|(drag, coupling)| fluidisation(drag, &fractions, *coupling))
+        .collect();
+    for ((drag, coupling), (eps, points)) in runs.into_iter().zip(sweeps) {
         let u_e = ergun_minimum_fluidisation(eps, D, RHO_S, WATER.0, WATER.1, G);
         let u_mf = onset(&points);
         println!(

@@ -329,7 +329,7 @@ fn the_exchange_conserves_energy_and_hot_fluid_rises() {
 
 #[test]
 fn bad_heat_tables_are_refused_by_key() {
-    let dry = include_str!("../../cases/collapse_dry_small.toml");
+    let dry = include_str!("../../../cases/collapse_dry_small.toml");
     let wet = dry.replace("medium = \"none\"", "medium = \"water\"");
     let ok = Case::from_toml(&format!("{wet}\n[heat]\nmodel = \"gunn1978\"\n")).unwrap();
     let t = ok.heat.as_ref().unwrap().thermal(ok.fluid.medium).unwrap();

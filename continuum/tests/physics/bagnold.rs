@@ -12,8 +12,8 @@
 //! and the grain layer under a layer of air h/4 thick (the two-phase interface). The error is
 //! largest near the surface, where u' ∝ (h − z)^{1/2} is not smooth: the measured order is
 //! about 1.5, not 2 (errors 1.2 %, 0.40 %, 0.13 % at 16, 32, 64 cells across the layer).
-mod common;
 
+use crate::common;
 use grainlab::fluid::{Boundaries, Boundary};
 use grainlab::grid::{Grid2, Location};
 use grainlab::rheology::spec::{GLASS_I0, GLASS_MU_2, GLASS_MU_S};

@@ -19,7 +19,7 @@ use grainlab::rheology::spec::{FrictionSpec, RegularisationSpec};
 use grainlab::rheology::{self, Rheology, State};
 
 /// The tiny test collapse (2 mm glass beads, column 2 cm × 4 cm): dry as shipped.
-const DRY: &str = include_str!("../cases/test_collapse_tiny.toml");
+const DRY: &str = include_str!("../../cases/test_collapse_tiny.toml");
 
 /// Solid fraction of the test states.
 const PHI: f64 = 0.55;

@@ -8,8 +8,8 @@
 //! - mass of each phase conserved to 1e-10 in an immersed collapse;
 //! - the dry limit: the two-fluid model in air gives the one-phase model's runout within 3 %
 //!   on `collapse_dry_small`.
-mod common;
 
+use crate::common;
 use grainlab::case::Case;
 use grainlab::closures::reference::{
     ergun_pressure_gradient, richardson_zaki_exponent, terminal_velocity,
@@ -22,7 +22,7 @@ use grainlab_continuum::two_fluid::{self, mobility, Medium, PoreInput, PorePress
 
 const D: f64 = 1e-3;
 const RHO_S: f64 = 2500.0;
-/// The viscous liquid of cfddem's settling test (dem/tests/cfd_suspensions.rs).
+/// The viscous liquid of cfddem's settling test (dem/tests/physics/cfd_suspensions.rs).
 const FLUID: (f64, f64) = (1000.0, 0.05);
 const G: f64 = 9.81;
 
@@ -98,7 +98,7 @@ fn mean_grain_w(m: &Model, k0: usize, k1: usize) -> f64 {
 /// before the sediment from the floor or the clear fluid from the top reach it); u_t is the lone
 /// grain's terminal velocity of the drag law solved on its own (closures::reference), n of
 /// Richardson–Zaki at its Reynolds number. cfddem's test of the same suspension:
-/// dem/tests/cfd_suspensions.rs.
+/// dem/tests/physics/cfd_suspensions.rs.
 #[test]
 fn hindered_settling_follows_richardson_zaki() {
     let law = closures::build(&DragSpec::DiFelice {});
@@ -300,7 +300,7 @@ fn dry_limit_matches_the_one_phase_runout() {
 /// gradient ρ_f g sin θ (Gidaspow drag), so the grains move at u − q. Errors against both, at
 /// 16 and 32 cells, after 32 s from rest (the spin-up time of a perturbation is
 /// h² ρ_m/(∂τ/∂γ̇) ≈ 5 s here: the buoyant weight makes the layer softer than the dry one of
-/// continuum/tests/bagnold.rs, whose bounds these are).
+/// continuum/tests/physics/bagnold.rs, whose bounds these are).
 #[test]
 fn bagnold_profile_of_a_saturated_layer() {
     let (h, theta, water) = (0.02_f64, 13.5_f64.to_radians(), (1000.0, 1e-3));

@@ -28,7 +28,7 @@ use grainlab_dem::system::{Scene, System, Wall};
 use grainlab_dem::{with_law, WithLaw};
 
 /// The shipped test case: its grains (glass beads, E = 5 MPa) are the tests' grains.
-const BASE: &str = include_str!("../cases/test_collapse_tiny.toml");
+const BASE: &str = include_str!("../../cases/test_collapse_tiny.toml");
 /// Radius of the test grains (m).
 const R: f64 = 1e-3;
 /// Hooke stiffness of the tests (N/m): a contact of about the Hertz one's duration.
@@ -463,7 +463,7 @@ fn every_combination_dissipates_and_conserves_energy_when_elastic_and_frictionle
 /// the contact laws and the time step's stages (neighbour list, walls, gather, integration);
 /// a deliberate change of the physics re-pins it:
 ///
-/// `cargo test -p grainlab --test contact_registry -- --ignored --exact frozen_packing::repin_forces`
+/// `cargo test -p grainlab --test engines -- --ignored --exact contact_registry::frozen_packing::repin_forces`
 ///
 /// The packing itself (tests/data/frozen_packing.nc, from the case
 /// tests/data/frozen_packing.toml through `cfddem`'s preparation) is an input and need not be
@@ -629,7 +629,7 @@ mod frozen_packing {
             (
                 "history",
                 format!(
-                    "written by grainlab {} (cargo test -p grainlab --test contact_registry -- --ignored --exact frozen_packing::repin_forces)",
+                    "written by grainlab {} (cargo test -p grainlab --test engines -- --ignored --exact contact_registry::frozen_packing::repin_forces)",
                     grainlab::VERSION
                 ),
             ),

@@ -1,7 +1,6 @@
 //! The coupling gives bitwise the same forces, velocities and momentum source whatever the
 //! number of threads: 3000 grains in a non-uniform fluid, one and two rayon threads.
-mod coupling_common;
-use coupling_common::*;
+use crate::coupling_common::*;
 use grainlab::closures::{DragSpec, SchemeSpec};
 use grainlab::grid::Grid2;
 use grainlab::kernel::Gaussian;

@@ -1,6 +1,5 @@
 //! A NaN stops the run with the grain named (here one given a NaN velocity).
-mod common;
-use common::*;
+use crate::common::*;
 use grainlab_dem::contact::V3;
 use grainlab_dem::system::Wall;
 

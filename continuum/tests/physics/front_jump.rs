@@ -14,8 +14,8 @@
 //! 0.275 m/s over the no-slip floor and 0.290 m/s with the fix) and 10.8 % of the grains rode
 //! above floor cells of air (2.2 % with the fix, 1.0 % over the no-slip floor; printed, not
 //! asserted: part of it is the splash of the launch).
-mod common;
 
+use crate::common;
 use grainlab::case::Case;
 use grainlab::fluid::Boundaries;
 use grainlab::grid::{Grid2, Location};

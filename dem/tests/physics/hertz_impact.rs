@@ -1,8 +1,7 @@
 //! Normal impacts against the analytic Hertz solution: the elastic contact duration
 //! t_c = 2.868 (m*² / (R* Y*² v))^(1/5) (Johnson 1985) and, with damping, the rebound
 //! restitution equal to the prescribed e (the property LIGGGHTS' damping is built for).
-mod common;
-use common::*;
+use crate::common::*;
 use grainlab::scales::hertz_contact_time;
 use grainlab_dem::contact::V3;
 use grainlab_dem::system::Wall;

@@ -1,7 +1,6 @@
 //! A sphere launched sliding on a rough floor without spin: friction slows it and spins it
 //! up until it rolls, at t* = 2 v0 / (7 μ g) with speed 5/7 v0 (solid sphere, I = 2/5 m r²).
-mod common;
-use common::*;
+use crate::common::*;
 use grainlab_dem::contact::V3;
 use grainlab_dem::system::Wall;
 

@@ -4,8 +4,7 @@
 //! Re_t ≈ 100 (d = 0.9 mm), in a lone-grain fluid (ε = 1) and in a prescribed porous one
 //! (ε = 0.6, where the voidage corrections act). Then the transient against an accurate
 //! integration of the same ODE, whose error must fall at first order in the step.
-mod coupling_common;
-use coupling_common::*;
+use crate::coupling_common::*;
 use grainlab::closures::{self, DragSpec, SchemeSpec};
 use grainlab_dem::coupling::UniformFluid;
 

@@ -1,8 +1,7 @@
 //! Conservation laws: without damping and friction the total energy (kinetic, gravitational
 //! and elastic) is conserved; with them the total momentum of a free packing still is (every
 //! pair force and its reaction come from the same number).
-mod common;
-use common::*;
+use crate::common::*;
 use grainlab::rng::SplitMix64;
 use grainlab_dem::contact::V3;
 use grainlab_dem::system::Wall;

@@ -68,12 +68,12 @@ impl WithLaw for Job<'_> {
 /// The tiny column in water with the exchange kernel `kernel` (a TOML inline table) stays at
 /// rest.
 fn bed_at_rest(kernel: &str) {
-    let text = include_str!("../../cases/test_collapse_tiny.toml")
+    let text = include_str!("../../../cases/test_collapse_tiny.toml")
         .replace("[column]", "[fluid]\nmedium = \"water\"\n\n[column]")
         + &format!("\n[coupling]\nkernel = {kernel}\n");
     let case = Case::from_toml(&text).unwrap();
     let (vmax, umax, excess, buoy, drag) = with_law(&case, Job(&case, true));
-    let dry = Case::from_toml(include_str!("../../cases/test_collapse_tiny.toml")).unwrap();
+    let dry = Case::from_toml(include_str!("../../../cases/test_collapse_tiny.toml")).unwrap();
     let vdry = with_law(&dry, Job(&dry, false)).0;
     println!("dry bed, dry packing, same 0.1 s: max grain speed {vdry:.3e} m/s");
     println!("max grain speed {vmax:.3e} m/s, max fluid speed {umax:.3e} m/s, max |p - p_h| {excess:.3e} Pa, buoyancy error {buoy:.3e}, max drag/weight {drag:.3e}");

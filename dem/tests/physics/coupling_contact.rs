@@ -4,8 +4,7 @@
 //! β W'/(m/Δt + β) ≈ 0.78 W' upwards at Δt β/m = 3.6 (W' its buoyant weight), so that it
 //! would hover on a cushion of spurious drag. With it, rⁿ = W' − Fⁿ⁻¹_drag and the drag decays
 //! by R/(1 + R) per interval, R = Δt β/m, to zero.
-mod coupling_common;
-use coupling_common::*;
+use crate::coupling_common::*;
 use grainlab::closures::{self, DragSpec, SchemeSpec};
 use grainlab_dem::contact::V3;
 use grainlab_dem::coupling::UniformFluid;

@@ -9,9 +9,8 @@
 //! at one cell (a divergence target, read only by the pressure projection), or into the
 //! pressure of one cell away from the grains (read first by the acceleration, so the viscous
 //! stage meets it).
-mod coupling_common;
 
-use coupling_common::{coupler, grains, Dem, WATER};
+use crate::coupling_common::{coupler, grains, Dem, WATER};
 use grainlab::closures::{DragSpec, SchemeSpec};
 use grainlab::grid::Grid2;
 use grainlab::kernel::Gaussian;

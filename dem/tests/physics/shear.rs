@@ -15,7 +15,7 @@ use grainlab_dem::shear::{run_ladder, Point};
 use std::process::Command;
 
 const BIN: &str = env!("CARGO_BIN_EXE_cfddem");
-const SMALL: &str = include_str!("../../cases/collapse_dry_small.toml");
+const SMALL: &str = include_str!("../../../cases/collapse_dry_small.toml");
 
 /// The small case's grains in an 8 d × 4 d × 8 d cell with this `[shear]` table body.
 fn case(shear: &str, rolling: bool) -> Case {

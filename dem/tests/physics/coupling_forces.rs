@@ -2,8 +2,7 @@
 //! settling from rest with the Basset force against the analytic Stokes + added mass + Basset
 //! solution; the Saffman lift of a grain lagging a linear shear; the spin-down of a spinning
 //! grain under the Stokes torque.
-mod coupling_common;
-use coupling_common::*;
+use crate::coupling_common::*;
 use grainlab::closures::{saffman_mei, van_hinsberg, DragSpec, Forces, SchemeSpec};
 use grainlab_dem::contact::V3;
 use grainlab_dem::coupling::{self, LinearShear, UniformFluid};

@@ -1,8 +1,8 @@
 //! A column at rest behind a closed gate stays at rest: the hydrostatic pressure of the
 //! mixture balances gravity face by face (balanced-force projection), so the spurious speeds
 //! stay below 1e-6 sqrt(g H0) over 0.2 s.
-mod common;
 
+use crate::common;
 use grainlab::case::Case;
 use grainlab_continuum::model::Model;
 use grainlab_continuum::run;

@@ -24,7 +24,7 @@ impl WithLaw for Prepare<'_> {
 
 /// The tiny column in water prepared with `compaction`, its `column.packing` set to `phi`.
 fn prepared(compaction: &str, phi: f64) -> PrepareInfo {
-    let text = include_str!("../../cases/test_collapse_tiny.toml")
+    let text = include_str!("../../../cases/test_collapse_tiny.toml")
         .replace("[column]", "[fluid]\nmedium = \"water\"\n\n[column]")
         .replace("packing = 0.6", &format!("packing = {phi}"))
         .replace(
@@ -65,7 +65,7 @@ fn loose_and_dense_packings_differ_by_construction() {
 #[test]
 fn the_packing_key_holds_the_preparation_load() {
     use grainlab_dem::prepare::case_key;
-    let tiny = include_str!("../../cases/test_collapse_tiny.toml");
+    let tiny = include_str!("../../../cases/test_collapse_tiny.toml");
     let wet = |fluid: &str, load: &str| {
         let text = tiny
             .replace("[column]", &format!("[fluid]\n{fluid}\n\n[column]"))

@@ -1,8 +1,8 @@
 //! Failures stop a run with an error that says what and where, never with garbage: a NaN in
 //! the grain fraction names its cell, a linear solve that misses its tolerance names the
 //! system and its residual.
-mod common;
 
+use crate::common;
 use grainlab::case::Case;
 use grainlab::fluid::SolverParams;
 use grainlab_continuum::model::Model;

@@ -1,0 +1,3 @@
+mod contact_registry;
+mod cross_engine;
+mod rheology_registry;
