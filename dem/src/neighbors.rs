@@ -69,6 +69,8 @@ pub struct NeighborList {
     pub skin: f64,
     /// Number of builds so far.
     pub builds: usize,
+    /// Builds and renumberings so far: a force sweep's plan is made for one.
+    pub version: usize,
     /// Period in x (m), if the list is periodic in x too (positions then in [0, L)).
     pub period_x: Option<f64>,
 }
@@ -145,82 +147,26 @@ impl NeighborList {
         })
     }
 
-    /// Rebuild from positions `x` and radii `r` in a slab periodic in y of width `width`.
-    ///
-    /// The cells are at least `2 r_max + skin` wide; grains spread far apart (a run blowing
-    /// up) enlarge them so that there are never more than max(8 n, 64) cells.
+    /// Rebuild from positions `x` and radii `r` in a slab periodic in y of width `width`,
+    /// searching the cells of [`NeighborList::bins`].
     pub fn build(&mut self, x: &[V3], r: &[f64], width: f64) {
         let n = x.len();
-        let rmax = r.iter().cloned().fold(0.0, f64::max);
-        let cut = 2.0 * rmax + self.skin;
-        let finite = |p: &V3| p.x.is_finite() && p.z.is_finite();
-        let (mut x0, mut x1, mut z0, mut z1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for p in x.iter().filter(|p| finite(p)) {
-            x0 = x0.min(p.x);
-            x1 = x1.max(p.x);
-            z0 = z0.min(p.z);
-            z1 = z1.max(p.z);
-        }
-        if x0 > x1 {
-            (x0, x1, z0, z1) = (0.0, 0.0, 0.0, 0.0);
-        }
         let period_x = self.period_x;
-        if period_x.is_some() {
-            x0 = 0.0;
-        }
-        let (mut nx, ny, nz, cut) = cell_counts(x1 - x0, z1 - z0, width, cut, n);
-        let ny = one_cell_if_all_neighbours(ny);
-        // Periodic in x: whole cells of at least `cut` across the period.
-        let cx = match period_x {
-            Some(l) => {
-                nx = ((l / cut).floor().max(1.0) as usize).min(nx.max(1));
-                nx = one_cell_if_all_neighbours(nx);
-                l / nx as f64
-            }
-            None => cut,
-        };
-        let cy = width / ny as f64;
-        let cell_of = |p: &V3| -> Option<(usize, usize, usize)> {
-            if !finite(p) || !p.y.is_finite() {
-                return None;
-            }
-            let i = match period_x {
-                Some(l) => (((p.x - l * (p.x / l).floor()) / cx) as usize).min(nx - 1),
-                None => (((p.x - x0) / cut) as usize).min(nx - 1),
-            };
-            let k = (((p.z - z0) / cut) as usize).min(nz - 1);
-            let yy = p.y - width * (p.y / width).floor();
-            let j = ((yy / cy) as usize).min(ny - 1);
-            Some((i, j, k))
-        };
-        let lin = |i: usize, j: usize, k: usize| (k * ny + j) * nx + i;
-        // Counting sort of the grains into cells (grain order kept within a cell).
+        let Bins {
+            nx,
+            ny,
+            nz,
+            cells,
+            head,
+            members,
+        } = self.bins(x, r, width);
         let ncell = nx * ny * nz;
-        let mut head = vec![0u32; ncell + 1];
-        let cells: Vec<Option<usize>> = x
-            .par_iter()
-            .with_min_len(1024)
-            .map(|p| cell_of(p).map(|(i, j, k)| lin(i, j, k)))
-            .collect();
-        for c in cells.iter().flatten() {
-            head[c + 1] += 1;
-        }
-        for c in 0..ncell {
-            head[c + 1] += head[c];
-        }
-        let mut fill = head.clone();
+        let lin = |i: usize, j: usize, k: usize| (k * ny + j) * nx + i;
         // Each cell's grains in increasing index, with their positions and radii beside them
         // (the search reads them contiguously).
-        let mut members = vec![0u32; n];
-        let mut member_x = vec![V3::zeros(); n];
-        let mut member_r = vec![0.0; n];
-        for (p, c) in cells.iter().enumerate() {
-            if let Some(c) = c {
-                let s = fill[*c] as usize;
-                (members[s], member_x[s], member_r[s]) = (p as u32, x[p], r[p]);
-                fill[*c] += 1;
-            }
-        }
+        let binned = head[ncell] as usize;
+        let member_x: Vec<V3> = members[..binned].iter().map(|&p| x[p as usize]).collect();
+        let member_r: Vec<f64> = members[..binned].iter().map(|&p| r[p as usize]).collect();
         // Distinct periodic neighbours of each y-cell (and x-cell, if periodic in x).
         let periodic = |m: usize| -> Vec<Vec<usize>> {
             (0..m)
@@ -245,7 +191,6 @@ impl NeighborList {
         // neighbours (`forward_runs`), so that every pair of candidates is tested once and no
         // cell is searched for the grains beyond an index.
         const CHUNK: usize = 128;
-        let binned = head[ncell] as usize;
         let parts: Vec<Vec<[u32; 2]>> = (0..binned.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
@@ -313,6 +258,164 @@ impl NeighborList {
         self.x_build.clear();
         self.x_build.extend_from_slice(x);
         self.builds += 1;
+        self.version += 1;
+    }
+}
+
+/// The grains binned into the cells of the search ([`NeighborList::bins`]).
+struct Bins {
+    nx: usize,
+    ny: usize,
+    nz: usize,
+    /// Each grain's cell, `(k ny + j) nx + i` for the cell (i, j, k) along (x, y, z); None
+    /// for a grain whose position is not finite.
+    cells: Vec<Option<usize>>,
+    /// Cell c's grains are `members[head[c]..head[c + 1]]`.
+    head: Vec<u32>,
+    /// The binned grains, by cell and in increasing index within a cell (the unbinned
+    /// slots at the end are 0).
+    members: Vec<u32>,
+}
+
+impl NeighborList {
+    /// The grains at `x` with radii `r` binned into cells at least `2 r_max + skin` wide
+    /// (whole cells across a period); grains spread far apart (a run blowing up) enlarge
+    /// them so that there are never more than max(8 n, 64) cells.
+    fn bins(&self, x: &[V3], r: &[f64], width: f64) -> Bins {
+        let n = x.len();
+        let rmax = r.iter().cloned().fold(0.0, f64::max);
+        let cut = 2.0 * rmax + self.skin;
+        let finite = |p: &V3| p.x.is_finite() && p.z.is_finite();
+        let (mut x0, mut x1, mut z0, mut z1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for p in x.iter().filter(|p| finite(p)) {
+            x0 = x0.min(p.x);
+            x1 = x1.max(p.x);
+            z0 = z0.min(p.z);
+            z1 = z1.max(p.z);
+        }
+        if x0 > x1 {
+            (x0, x1, z0, z1) = (0.0, 0.0, 0.0, 0.0);
+        }
+        let period_x = self.period_x;
+        if period_x.is_some() {
+            x0 = 0.0;
+        }
+        let (mut nx, ny, nz, cut) = cell_counts(x1 - x0, z1 - z0, width, cut, n);
+        let ny = one_cell_if_all_neighbours(ny);
+        // Periodic in x: whole cells of at least `cut` across the period.
+        let cx = match period_x {
+            Some(l) => {
+                nx = ((l / cut).floor().max(1.0) as usize).min(nx.max(1));
+                nx = one_cell_if_all_neighbours(nx);
+                l / nx as f64
+            }
+            None => cut,
+        };
+        let cy = width / ny as f64;
+        let cell_of = |p: &V3| -> Option<usize> {
+            if !finite(p) || !p.y.is_finite() {
+                return None;
+            }
+            let i = match period_x {
+                Some(l) => (((p.x - l * (p.x / l).floor()) / cx) as usize).min(nx - 1),
+                None => (((p.x - x0) / cut) as usize).min(nx - 1),
+            };
+            let k = (((p.z - z0) / cut) as usize).min(nz - 1);
+            let yy = p.y - width * (p.y / width).floor();
+            let j = ((yy / cy) as usize).min(ny - 1);
+            Some((k * ny + j) * nx + i)
+        };
+        // Counting sort of the grains into cells (grain order kept within a cell).
+        let ncell = nx * ny * nz;
+        let mut head = vec![0u32; ncell + 1];
+        let cells: Vec<Option<usize>> = x.par_iter().with_min_len(1024).map(cell_of).collect();
+        for c in cells.iter().flatten() {
+            head[c + 1] += 1;
+        }
+        for c in 0..ncell {
+            head[c + 1] += head[c];
+        }
+        let mut fill = head.clone();
+        let mut members = vec![0u32; n];
+        for (p, c) in cells.iter().enumerate() {
+            if let Some(c) = c {
+                members[fill[*c] as usize] = p as u32;
+                fill[*c] += 1;
+            }
+        }
+        Bins {
+            nx,
+            ny,
+            nz,
+            cells,
+            head,
+            members,
+        }
+    }
+
+    /// An order of the grains at `x` (radii `r`) that keeps neighbours near in memory: by
+    /// the cells of the search (rows along x, then y, then z layers) and, within a cell, as
+    /// they are; grains whose position is not finite last. The order of LAMMPS'
+    /// `atom_modify sort` (by bins, there half the neighbour cut-off wide).
+    pub fn cell_order(&self, x: &[V3], r: &[f64], width: f64) -> Vec<u32> {
+        let bins = self.bins(x, r, width);
+        let binned = bins.head[bins.head.len() - 1] as usize;
+        let mut order = bins.members;
+        order.truncate(binned);
+        order.extend(
+            bins.cells
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.is_none())
+                .map(|(p, _)| p as u32),
+        );
+        order
+    }
+
+    /// The list of the same grains renumbered, grain `o` becoming `new_of_old[o]` (a
+    /// permutation): each pair with its history (reversed if its grains change order,
+    /// [`History::reversed`]), bridge and contact flag, re-sorted, the incidence lists
+    /// rebuilt and the positions at the last build moved with the grains.
+    pub fn renumber(&mut self, new_of_old: &[u32]) {
+        let n = new_of_old.len();
+        let mut moved: Vec<([u32; 2], u32)> = self
+            .pairs
+            .iter()
+            .enumerate()
+            .map(|(k, &[i, j])| {
+                let (a, b) = (new_of_old[i as usize], new_of_old[j as usize]);
+                ([a.min(b), a.max(b)], k as u32)
+            })
+            .collect();
+        moved.sort_unstable_by_key(|m| m.0);
+        let old = |m: &([u32; 2], u32)| m.1 as usize;
+        self.hist = moved
+            .iter()
+            .map(|m| {
+                let h = &self.hist[old(m)];
+                let swapped = new_of_old[self.pairs[old(m)][0] as usize] != m.0[0];
+                if swapped {
+                    h.reversed()
+                } else {
+                    *h
+                }
+            })
+            .collect();
+        self.bridge = moved.iter().map(|m| self.bridge[old(m)]).collect();
+        self.touching = moved
+            .iter()
+            .map(|m| self.touching.get(old(m)) == Some(&true))
+            .collect();
+        self.pairs = moved.into_iter().map(|m| m.0).collect();
+        (self.offsets, self.incident) = incidence(&self.pairs, n);
+        if self.x_build.len() == n {
+            let mut x = vec![V3::zeros(); n];
+            for (o, &p) in new_of_old.iter().enumerate() {
+                x[p as usize] = self.x_build[o];
+            }
+            self.x_build = x;
+        }
+        self.version += 1;
     }
 }
 
@@ -537,6 +640,7 @@ impl NeighborList {
             x_build: unflatten(ck.f64s("nl_x_build")?),
             skin: ck.f64("nl_skin")?,
             builds: ck.u64("nl_builds")? as usize,
+            version: 0,
             period_x: None,
             pairs,
         })
@@ -587,6 +691,67 @@ mod tests {
             );
             assert_eq!(nl.incident.len(), 2 * nl.pairs.len());
         }
+    }
+
+    /// Renumbering the grains by their cell order gives the list a fresh build finds for the
+    /// grains in that order (pairs, incidence), each pair with its history (reversed where
+    /// its grains changed order), bridge and contact flag, and no rebuild due; the order is
+    /// a permutation, a grain at NaN last.
+    #[test]
+    fn a_list_renumbered_in_cell_order_is_the_list_of_the_reordered_grains() {
+        let mut rng = grainlab::rng::SplitMix64::new(5);
+        let (n, width, skin) = (400, 0.0075, 0.4e-3);
+        let mut x: Vec<V3> = (0..n)
+            .map(|_| {
+                V3::new(
+                    0.03 * rng.uniform(),
+                    width * rng.uniform(),
+                    0.02 * rng.uniform(),
+                )
+            })
+            .collect();
+        x[17] = V3::new(f64::NAN, 0.0, 0.0);
+        let r: Vec<f64> = (0..n).map(|_| 0.9e-3 + 0.2e-3 * rng.uniform()).collect();
+        let mut nl = NeighborList::new(skin);
+        nl.build(&x, &r, width);
+        for (k, h) in nl.hist.iter_mut().enumerate() {
+            h.shear = V3::new(k as f64, 1.0, 0.0);
+            h.roll = V3::new(0.0, k as f64, -1.0);
+        }
+        nl.bridge = (0..nl.pairs.len()).map(|k| k % 3 == 0).collect();
+        nl.touching = (0..nl.pairs.len()).map(|k| k % 2 == 0).collect();
+        let old = (nl.pairs.clone(), nl.hist.clone());
+        let order = nl.cell_order(&x, &r, width);
+        assert_eq!(order[n - 1], 17);
+        let mut new_of_old = vec![u32::MAX; n];
+        for (k, &o) in order.iter().enumerate() {
+            assert_eq!(new_of_old[o as usize], u32::MAX, "grain {o} twice");
+            new_of_old[o as usize] = k as u32;
+        }
+        assert!(order.iter().enumerate().any(|(k, &o)| o as usize != k));
+        nl.renumber(&new_of_old);
+        let xs: Vec<V3> = order.iter().map(|&o| x[o as usize]).collect();
+        let rs: Vec<f64> = order.iter().map(|&o| r[o as usize]).collect();
+        let mut fresh = NeighborList::new(skin);
+        fresh.build(&xs, &rs, width);
+        assert_eq!(nl.pairs, fresh.pairs);
+        assert_eq!(
+            (&nl.offsets, &nl.incident),
+            (&fresh.offsets, &fresh.incident)
+        );
+        for (k, &[a, b]) in nl.pairs.iter().enumerate() {
+            let (i, j) = (order[a as usize], order[b as usize]);
+            let was = old.0.binary_search(&[i.min(j), i.max(j)]).unwrap();
+            let h = old.1[was];
+            let expect = if i < j { h } else { h.reversed() };
+            assert_eq!(
+                (nl.hist[k].shear, nl.hist[k].roll),
+                (expect.shear, expect.roll)
+            );
+            assert_eq!(nl.bridge[k], was % 3 == 0);
+            assert_eq!(nl.touching[k], was % 2 == 0);
+        }
+        assert!((0..n - 1).all(|i| !nl.moved_beyond_half_skin(i, &xs[i], width)));
     }
 
     /// The same, periodic in x too (the shear cell): periods of 1, 2, 3 (one cell each: the

@@ -23,6 +23,10 @@ pub struct Particles {
     pub r: Vec<f64>,
     /// Masses (kg).
     pub m: Vec<f64>,
+    /// Each grain's number: its index in the packing it started from (the order of the
+    /// output's particle columns), kept through the reorderings in memory of
+    /// [`System`](crate::system::System) (`dem.sort_every`).
+    pub id: Vec<u32>,
 }
 
 impl Particles {
@@ -41,6 +45,7 @@ impl Particles {
             t: vec![V3::zeros(); n],
             r,
             m,
+            id: (0..n as u32).collect(),
         }
     }
     /// Number of grains.
@@ -78,6 +83,7 @@ impl Particles {
         filt(&mut self.t, keep);
         filt(&mut self.r, keep);
         filt(&mut self.m, keep);
+        filt(&mut self.id, keep);
     }
     /// Reorder the grains by `order` (a permutation).
     pub fn permute(&mut self, order: &[usize]) {
@@ -91,6 +97,31 @@ impl Particles {
         perm(&mut self.t, order);
         perm(&mut self.r, order);
         perm(&mut self.m, order);
+        perm(&mut self.id, order);
+    }
+
+    /// Number the grains in their present order (the order of a packing being written).
+    pub fn number_in_order(&mut self) {
+        self.id = (0..self.len() as u32).collect();
+    }
+
+    /// Whether the grains are in the order of their numbers ([`Particles::id`]).
+    pub fn in_order(&self) -> bool {
+        self.id.iter().enumerate().all(|(k, &i)| i as usize == k)
+    }
+
+    /// The grains in the order of their numbers (a copy), or None if they are in it.
+    pub fn numbered(&self) -> Option<Particles> {
+        if self.in_order() {
+            return None;
+        }
+        let mut order = vec![0; self.len()];
+        for (k, &i) in self.id.iter().enumerate() {
+            order[i as usize] = k;
+        }
+        let mut p = self.clone();
+        p.permute(&order);
+        Some(p)
     }
     /// Translational plus rotational kinetic energy Σ ½ m v² + ½ I ω² (J).
     pub fn kinetic_energy(&self) -> f64 {
@@ -139,6 +170,10 @@ impl Particles {
         }
         ck.put_f64s(&format!("{prefix}r"), self.r.clone());
         ck.put_f64s(&format!("{prefix}m"), self.m.clone());
+        ck.put_u64s(
+            &format!("{prefix}id"),
+            self.id.iter().map(|&i| i as u64).collect(),
+        );
     }
 
     /// The grains [`Particles::save`] stored under `prefix`.
@@ -150,7 +185,32 @@ impl Particles {
                 ck.f64s_of_len(&format!("{prefix}{name}"), 3 * n)?,
             ))
         };
+        // A checkpoint without the numbers (written before grains were reordered) is in order.
+        let name = format!("{prefix}id");
+        let id = if ck.has(&name) {
+            let ids = ck.u64s(&name)?;
+            let mut seen = vec![false; n];
+            for &i in ids {
+                match seen.get_mut(i as usize) {
+                    Some(s) if !*s => *s = true,
+                    _ => break,
+                }
+            }
+            if ids.len() != n || seen.contains(&false) {
+                return Err(grainlab::Error::Io {
+                    path: ck.origin().display().to_string(),
+                    source: std::io::Error::new(
+                        std::io::ErrorKind::InvalidData,
+                        format!("checkpoint entry `{name}` is not a numbering of the {n} grains"),
+                    ),
+                });
+            }
+            ids.iter().map(|&i| i as u32).collect()
+        } else {
+            (0..n as u32).collect()
+        };
         Ok(Particles {
+            id,
             x: vectors("x")?,
             v: vectors("v")?,
             w: vectors("w")?,

@@ -199,6 +199,7 @@ pub fn prepare<N: NormalModel, T: TangentialModel, R: RollingModel>(
     };
     order.sort_by_key(|&i| key(i));
     sys.p.permute(&order);
+    sys.p.number_in_order();
     for (v, w) in sys.p.v.iter_mut().zip(sys.p.w.iter_mut()) {
         *v = V3::zeros();
         *w = V3::zeros();

@@ -164,9 +164,7 @@ pub use grainlab::twophase::DENSE_FLUID_RATIO;
 
 /// Whether `case` runs immersed: a fluid dense enough to matter (see [`DENSE_FLUID_RATIO`]).
 pub fn is_immersed(case: &Case) -> bool {
-    case.fluid
-        .properties()
-        .is_some_and(|(rho, _)| case.grains.density / rho < DENSE_FLUID_RATIO)
+    case.grains_coupled()
 }
 
 /// The `model` attribute of a cfddem run file.
@@ -421,6 +419,7 @@ impl<'a, N: NormalModel, T: TangentialModel, R: RollingModel> Collapse<'a, N, T,
             )?);
         }
         run.sys.set_wall("gate", false);
+        run.sys.sort_every = case.grain_sort_every();
         Ok(run)
     }
 
@@ -464,7 +463,8 @@ impl<'a, N: NormalModel, T: TangentialModel, R: RollingModel> Collapse<'a, N, T,
             &grid,
             &layout_of(case),
         )?;
-        let sys = System::restore(&ck, crate::scene(case), law)?;
+        let mut sys = System::restore(&ck, crate::scene(case), law)?;
+        sys.sort_every = case.grain_sort_every();
         let total = ck.u64("total_steps")?;
         if opts.max_steps.is_some_and(|s| s != total) {
             return Err(io_invalid(
@@ -616,7 +616,9 @@ impl<'a, N: NormalModel, T: TangentialModel, R: RollingModel> Collapse<'a, N, T,
     /// Coarse-grain and measure the grains, write the frame and the checkpoint (`wall`: the
     /// collapse's wall time so far, s); returns front and height.
     pub fn write_frame(&mut self, wall: f64) -> Result<(f64, f64)> {
-        let (case, p) = (self.case, &self.sys.p);
+        // The grains in the order of their numbers (the packing's), however they are stored.
+        let numbered = self.sys.p.numbered();
+        let (case, p) = (self.case, numbered.as_ref().unwrap_or(&self.sys.p));
         let ff = frame_fields(case, &self.grid, self.kernel.as_ref(), p);
         let measured = (ff.front, ff.height);
         if self.output.is_none() {

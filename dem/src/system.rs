@@ -112,6 +112,13 @@ pub struct System<N, T, R> {
     blocks: Option<usize>,
     /// The blocks of the force sweep for the current list.
     plan: SweepPlan,
+    /// Reorder the grains in memory ([`NeighborList::cell_order`]) at the first build of
+    /// the list this many steps after the last reordering (0: never; `dem.sort_every`).
+    /// Neighbours near in memory make the force sweep's reads of them cheap; the grains keep
+    /// their numbers ([`Particles::id`]).
+    pub sort_every: u64,
+    /// The step of the last reordering (0 if none).
+    sorted_at: u64,
 }
 
 impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
@@ -138,6 +145,8 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
             forces_valid: false,
             blocks: None,
             plan: SweepPlan::default(),
+            sort_every: 0,
+            sorted_at: 0,
         }
     }
 
@@ -232,11 +241,36 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
             .for_each(|(g, (x, v, w, r, m))| *g = Packed::of(x, v, w, *r, *m));
     }
 
-    /// Stage 2: rebuild the Verlet list if needed (`rebuild`).
+    /// Stage 2: rebuild the Verlet list if needed (`rebuild`), the grains reordered first if
+    /// that is due ([`System::sort_every`]).
     fn neighbors(&mut self, rebuild: bool) {
-        if rebuild {
-            self.nl.build(&self.p.x, &self.p.r, self.scene.width);
+        if !rebuild {
+            return;
         }
+        if self.sort_every > 0 && self.step >= self.sorted_at + self.sort_every {
+            self.sort();
+        }
+        self.nl.build(&self.p.x, &self.p.r, self.scene.width);
+    }
+
+    /// Reorder the grains in memory by the cells of the list ([`NeighborList::cell_order`]),
+    /// with everything stored per grain and the list renumbered.
+    fn sort(&mut self) {
+        let order: Vec<usize> = (self.nl.cell_order(&self.p.x, &self.p.r, self.scene.width))
+            .into_iter()
+            .map(|o| o as usize)
+            .collect();
+        let mut new_of_old = vec![0u32; order.len()];
+        for (k, &o) in order.iter().enumerate() {
+            new_of_old[o] = k as u32;
+        }
+        let nw = self.scene.walls.len().max(1);
+        self.wall_hist = chunks_in_order(&self.wall_hist, nw, &order);
+        self.wall_bridge = chunks_in_order(&self.wall_bridge, nw, &order);
+        self.packed = order.iter().map(|&o| self.packed[o]).collect();
+        self.p.permute(&order);
+        self.nl.renumber(&new_of_old);
+        self.sorted_at = self.step;
     }
 
     /// Stages 3 to 5: pair forces and the per-grain gather with walls and gravity, then (if
@@ -338,7 +372,7 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
         if bad == usize::MAX {
             return Ok(());
         }
-        let location = format!("particle {bad}");
+        let location = format!("particle {}", p.id[bad]);
         let time = self.time + self.dt;
         if let Some(wall) = escaped_through(&self.scene.walls, &p.x[bad], p.r[bad]) {
             return Err(Error::Escaped {
@@ -405,6 +439,7 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
         ck.put_f64("sys_time", self.time);
         ck.put_u64("sys_step", self.step);
         ck.put_f64("sys_dt", self.dt);
+        ck.put_u64("sys_sorted_at", self.sorted_at);
     }
 
     /// The system of `scene` and `law` in the state [`System::save`] stored; refused if the
@@ -447,6 +482,13 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> System<N, T, R> {
             forces_valid: ck.u64("forces_valid")? != 0,
             blocks: None,
             plan: SweepPlan::default(),
+            // Set by the caller, as at the start (the case's `dem.sort_every`).
+            sort_every: 0,
+            sorted_at: if ck.has("sys_sorted_at") {
+                ck.u64("sys_sorted_at")?
+            } else {
+                0
+            },
             p,
         })
     }
@@ -729,7 +771,7 @@ impl Drop for ThreadsAwake {
 /// the list only.
 #[derive(Debug, Default)]
 struct SweepPlan {
-    /// The build of the list ([`NeighborList::builds`]), its length and the number of
+    /// The version of the list ([`NeighborList::version`]), its length and the number of
     /// blocks asked for.
     made_for: Option<(usize, usize, usize)>,
     /// Block boundaries (first grain, first pair), ending with (n, pairs.len()).
@@ -787,7 +829,7 @@ impl SweepPlan {
             .map(|c| c * cross.len() / blocks_made)
             .collect();
         SweepPlan {
-            made_for: Some((nl.builds, pairs.len(), blocks)),
+            made_for: Some((nl.version, pairs.len(), blocks)),
             bounds,
             cross,
             cross_chunks,
@@ -796,7 +838,7 @@ impl SweepPlan {
 
     /// Whether this is the plan of the current build of `nl` in `blocks` blocks.
     fn is_for(&self, nl: &NeighborList, blocks: usize) -> bool {
-        self.made_for == Some((nl.builds, nl.pairs.len(), blocks))
+        self.made_for == Some((nl.version, nl.pairs.len(), blocks))
     }
 }
 
@@ -867,6 +909,14 @@ fn escaped_through<'a>(walls: &'a [Wall], x: &V3, r: f64) -> Option<&'a Wall> {
     walls.iter().find(|w| w.active && w.distance(x) < -r)
 }
 
+/// The chunks of `per` items of `v` (one per grain) taken in `order`.
+fn chunks_in_order<T: Copy>(v: &[T], per: usize, order: &[usize]) -> Vec<T> {
+    order
+        .iter()
+        .flat_map(|&o| v[o * per..(o + 1) * per].iter().copied())
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -927,17 +977,54 @@ mod tests {
     /// many blocks (the pairs between blocks computed apart, then added in the list's order).
     #[test]
     fn the_force_sweep_does_not_depend_on_its_blocks() {
-        let run = |blocks| {
-            let mut s = pile();
-            s.blocks = Some(blocks);
-            s.advance(2500).unwrap();
-            assert!(s.nl.pairs.len() > 40, "a pile in contact");
-            (bits(&s), s.p.f.clone())
-        };
-        let one = run(1);
-        for blocks in [2, 3, 7, 40] {
-            assert_eq!(run(blocks), one, "{blocks} blocks");
+        // Also with the grains reordered every 300 steps (the plan remade for each order).
+        for sort_every in [0, 300] {
+            let run = |blocks| {
+                let mut s = shuffled_pile();
+                s.blocks = Some(blocks);
+                s.sort_every = sort_every;
+                s.advance(2500).unwrap();
+                assert!(s.nl.pairs.len() > 40, "a pile in contact");
+                (bits(&s), s.p.f.clone())
+            };
+            let one = run(1);
+            for blocks in [2, 3, 7, 40] {
+                assert_eq!(run(blocks), one, "{blocks} blocks, sort every {sort_every}");
+            }
         }
+    }
+
+    /// `pile()` stored in a shuffled order (the grains numbered in it), so that reordering
+    /// them by cells moves them all.
+    fn shuffled_pile() -> System<Hertz, TangentialHistory, Epsd2> {
+        let mut s = pile();
+        let mut rng = grainlab::rng::SplitMix64::new(7);
+        let mut order: Vec<usize> = (0..s.p.len()).collect();
+        for k in (1..order.len()).rev() {
+            let j = ((k + 1) as f64 * rng.uniform()) as usize;
+            order.swap(k, j.min(k));
+        }
+        s.p.permute(&order);
+        s.p.number_in_order();
+        s
+    }
+
+    /// Reordering the grains in memory changes only the order of sums (pair forces gathered
+    /// per grain, pairs whose grains swap computed the other way round): the pile reordered
+    /// every 100 steps follows the unordered one to round-off amplified by the contacts.
+    #[test]
+    fn a_reordered_pile_takes_the_steps_of_the_unordered_one_to_round_off() {
+        let mut a = shuffled_pile();
+        let mut b = shuffled_pile();
+        b.sort_every = 100;
+        a.advance(1000).unwrap();
+        b.advance(1000).unwrap();
+        let bn = b.p.numbered().expect("the grains were reordered");
+        assert!(b.sorted_at > 0);
+        let worst = (0..a.p.len())
+            .map(|i| (a.p.x[i] - bn.x[i]).norm() / a.p.r[i])
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-12, "the orders differ by {worst:.2e} radii");
     }
 
     /// The plan's blocks cover the grains in order, balanced by cost (contacts weigh
@@ -989,18 +1076,22 @@ mod tests {
     #[test]
     fn a_restored_system_takes_the_same_steps_bit_for_bit() {
         // Saved before any step (list never built) and after 1500 steps (contacts made, some
-        // separated pairs holding their history until the next rebuild).
-        for before in [0, 1500] {
-            let mut a = pile();
+        // separated pairs holding their history until the next rebuild); the grains reordered
+        // every 400 steps or never (the restored system reorders when the other does).
+        for (before, sort_every) in [(0, 0), (1500, 0), (0, 400), (1500, 400)] {
+            let mut a = shuffled_pile();
+            a.sort_every = sort_every;
             a.advance(before).unwrap();
             let mut ck = Checkpoint::new();
             a.save(&mut ck);
             let mut b = System::restore(&ck, scene(), law()).unwrap();
+            b.sort_every = sort_every;
             a.advance(2000).unwrap();
             b.advance(2000).unwrap();
             assert!(a.nl.builds > 1 && !a.nl.pairs.is_empty());
-            assert_eq!(bits(&a), bits(&b), "saved after {before} steps");
-            assert_eq!(a.step, b.step);
+            let what = format!("saved after {before} steps, sort every {sort_every}");
+            assert_eq!(bits(&a), bits(&b), "{what}");
+            assert_eq!((&a.p.id, a.step), (&b.p.id, b.step), "{what}");
             assert_eq!(a.nl.builds, b.nl.builds);
         }
     }

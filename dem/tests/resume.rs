@@ -42,11 +42,15 @@ fn case_with_packing(dir: &Path, name: &str, text: &str) -> (PathBuf, PathBuf) {
 fn a_killed_dry_run_resumes_bit_for_bit() {
     let _serial = serial();
     let dir = tempfile::tempdir().unwrap();
-    let (case, packing) = case_with_packing(dir.path(), "dry.toml", &tiny_text());
+    // The grains reordered in memory every 250 steps (the numbering and the step of the last
+    // reordering in the checkpoint).
+    let sorted =
+        |every: u64| tiny_text().replace("[dem]\n", &format!("[dem]\nsort_every = {every}\n"));
+    let (case, packing) = case_with_packing(dir.path(), "dry.toml", &sorted(250));
     let pk = packing.to_str().unwrap();
     // 3050 steps: 31 frames, the last one between two.
     let args = ["--packing", pk, "--steps", "3050"];
-    kill_resume_compare(BIN, &case, &args, dir.path(), 4, |killed| {
+    let (reference, _) = kill_resume_compare(BIN, &case, &args, dir.path(), 4, |killed| {
         let other = dir.path().join("other.toml");
         std::fs::write(&other, tiny_text() + "\n# changed\n").unwrap();
         let err = run_refused(
@@ -73,6 +77,40 @@ fn a_killed_dry_run_resumes_bit_for_bit() {
         );
         assert!(err.contains("no checkpoint"), "{err}");
     });
+    // Written in the grains' numbers: the run never reordered writes the same grains, the
+    // radii bit for bit and the positions to round-off (sums taken in another order). The
+    // collapse is chaotic: the difference grows about tenfold every 2 ms (1e-14 m after
+    // 1000 steps, 2e-11 m after 1600, 1e-4 m at the end), so the positions are compared
+    // over the first 1000 steps (11 frames), where round-off is still 1e-14 m.
+    let unsorted = dir.path().join("unsorted.toml");
+    std::fs::write(&unsorted, sorted(0)).unwrap();
+    let plain = dir.path().join("unsorted.nc");
+    let mut run: Vec<&OsStr> = vec!["run".as_ref(), unsorted.as_os_str()];
+    run.extend(args.iter().map(OsStr::new));
+    run.extend(["-o".as_ref(), plain.as_os_str()]);
+    run_ok(BIN, 1, &run);
+    let (a, b) = (
+        grainlab::io::read_all_variables(&reference).unwrap(),
+        grainlab::io::read_all_variables(&plain).unwrap(),
+    );
+    let var =
+        |v: &[(String, Vec<f64>)], name: &str| v.iter().find(|(n, _)| n == name).unwrap().1.clone();
+    let radius = var(&a, "radius");
+    assert_eq!(radius, var(&b, "radius"));
+    let grains = radius.len() / 31;
+    for name in ["px", "pz"] {
+        let (p, q) = (var(&a, name), var(&b, name));
+        let worst = p[..11 * grains]
+            .iter()
+            .zip(&q)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 1e-11,
+            "{name} differs by {worst:.2e} m over 1000 steps"
+        );
+        assert!(p != q, "{name}: the same bits: nothing was reordered");
+    }
     let resumed = dir.path().join("resumed.nc");
     let err = run_refused(
         BIN,

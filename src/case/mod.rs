@@ -290,6 +290,13 @@ pub struct Dem {
     pub rayleigh_fraction: Option<f64>,
     /// Verlet skin (m); default 0.2 mean diameters.
     pub skin: Option<f64>,
+    /// Reorder the grains in memory by the neighbour search's cells at the first list build
+    /// this many steps after the last reordering (0: never); default 1000 (LAMMPS' and
+    /// LIGGGHTS' `atom_modify sort`) for a dry run stepped by the smooth DEM, and never for
+    /// an immersed or NSCD run (their coupling and contact solver keep state per grain).
+    /// A speed setting: the grains keep their numbers (the output's particle order), and the
+    /// trajectories change only by round-off (sums taken in another order).
+    pub sort_every: Option<u64>,
     /// Normal contact law.
     #[serde(default)]
     pub normal: NormalSpec,
@@ -331,7 +338,8 @@ impl std::fmt::Debug for Dem {
         if let Some(c) = &self.cohesion {
             s.field("cohesion", c);
         }
-        // `method` and `nscd` are left out: the packing is prepared by the smooth DEM
+        // `sort_every`, `method` and `nscd` are left out: the packing does not depend on
+        // `sort_every` (a speed setting of the collapse); the packing is prepared by the smooth DEM
         // whatever the method, so an NSCD case shares its smooth twin's packing.
         s.field("prepare", &self.prepare).finish()
     }
@@ -657,6 +665,26 @@ impl Case {
         self.grains.size.mean_diameter()
     }
 
+    /// Steps between reorderings of the grains in memory (0: never): `dem.sort_every`, or
+    /// 1000 for a dry run stepped by the smooth DEM and 0 otherwise.
+    pub fn grain_sort_every(&self) -> u64 {
+        self.dem
+            .sort_every
+            .unwrap_or(if self.grains_coupled() || self.nscd().is_some() {
+                0
+            } else {
+                1000
+            })
+    }
+
+    /// Whether the fluid is dense enough to be coupled to the grains (CFD-DEM): the grains
+    /// less than [`crate::twophase::DENSE_FLUID_RATIO`] times denser.
+    pub fn grains_coupled(&self) -> bool {
+        self.fluid
+            .properties()
+            .is_some_and(|(rho, _)| self.grains.density / rho < crate::twophase::DENSE_FLUID_RATIO)
+    }
+
     /// Verlet skin of the DEM (m): `dem.skin` or 0.2 mean diameters.
     pub fn verlet_skin(&self) -> f64 {
         self.dem.skin.unwrap_or(0.2 * self.mean_diameter())
@@ -890,6 +918,13 @@ impl Case {
         self.validate_method()?;
         if let Some(s) = dem.skin {
             positive("dem.skin", s)?;
+        }
+        if dem.sort_every.is_some_and(|n| n > 0) && (self.grains_coupled() || self.nscd().is_some())
+        {
+            return Err(Error::value(
+                "dem.sort_every",
+                "reorders the grains of a dry run stepped by the smooth DEM only: the fluid coupling and the NSCD solver keep state per grain in its order; remove the key (or set 0)",
+            ));
         }
         self.validate_cohesion()?;
         positive("dem.prepare.settle_time", dem.prepare.settle_time)?;

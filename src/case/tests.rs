@@ -338,3 +338,41 @@ fn hooke_bound_is_overridable_too() {
     let b = case.exceeded_bounds();
     assert!(b.iter().any(|b| b.message.contains("Hooke")), "{b:?}");
 }
+
+#[test]
+fn grain_reordering_defaults_to_every_1000_steps_dry_and_never_coupled_or_nscd() {
+    assert_eq!(Case::from_toml(SMALL).unwrap().grain_sort_every(), 1000);
+    assert_eq!(
+        Case::from_toml(&in_water(SMALL))
+            .unwrap()
+            .grain_sort_every(),
+        0
+    );
+    let nscd = Case::from_toml(&with_dem("method = \"nscd\"")).unwrap();
+    assert_eq!(nscd.grain_sort_every(), 0);
+    let given = Case::from_toml(&with_dem("sort_every = 250")).unwrap();
+    assert_eq!(given.grain_sort_every(), 250);
+    // Off is accepted everywhere; the key leaves the packing's fingerprint as it was.
+    let off = Case::from_toml(&in_water(&with_dem("sort_every = 0"))).unwrap();
+    assert_eq!(off.grain_sort_every(), 0);
+    assert_eq!(
+        format!("{:?}", given.dem),
+        format!("{:?}", Case::from_toml(SMALL).unwrap().dem)
+    );
+}
+
+#[test]
+fn grain_reordering_of_a_coupled_or_nscd_run_is_refused_by_key() {
+    for text in [
+        in_water(&with_dem("sort_every = 1000")),
+        with_dem("sort_every = 1000\nmethod = \"nscd\""),
+    ] {
+        let e = err(&text);
+        assert!(
+            e.contains("dem.sort_every") && e.contains("per grain"),
+            "{e}"
+        );
+    }
+    let e = err(&with_dem("sort_every = -1"));
+    assert!(e.contains("sort_every"), "{e}");
+}

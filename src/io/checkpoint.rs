@@ -123,6 +123,11 @@ impl Checkpoint {
         )
     }
 
+    /// Whether the checkpoint holds an entry `name`.
+    pub fn has(&self, name: &str) -> bool {
+        self.entries.iter().any(|(n, _)| n == name)
+    }
+
     /// The `f64` array `name`.
     pub fn f64s(&self, name: &str) -> Result<&[f64]> {
         match self.get(name)? {

@@ -459,6 +459,10 @@ fn check(case: &Case) {
         case.run.end_time,
         grainlab_dem::run::schedule(case, dt, None).frames()
     );
+    match case.grain_sort_every() {
+        0 => println!("grains reordered in memory: never (dem.sort_every)"),
+        n => println!("grains reordered in memory: by cells every {n} steps (dem.sort_every)"),
+    }
     let shear = (grainlab::GRAVITY / h0).sqrt();
     match case.fluid.properties() {
         None => println!(

@@ -117,6 +117,21 @@ pub struct History {
     pub roll: V3,
 }
 
+impl History {
+    /// The history of the pair (j, i) whose pair (i, j) has this one: both springs reversed.
+    /// d, n, v_n's factors, v_tr and ω_i − ω_j all change sign with the pair's order, so
+    /// the elongation of [`TangentialModel::force`] and the torque of
+    /// [`RollingModel::torque`] do (i receives −r, j receives +r), and the forces of the
+    /// pair taken as (j, i) are those of (i, j) with i and j exchanged, to round-off.
+    #[inline]
+    pub fn reversed(&self) -> History {
+        History {
+            shear: -self.shear,
+            roll: -self.roll,
+        }
+    }
+}
+
 /// Forces and torques of one pair contact.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct PairForce {
@@ -283,5 +298,88 @@ impl<N: NormalModel, T: TangentialModel, R: RollingModel> ContactLaw<N, T, R> {
             fn_ -= self.normal.bridge_force(0.0, 2.0 * b.r);
         }
         (n * fn_ + ft, -n.cross(&ft) * c - rt)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cohesion::{Cohesive, Willett2000};
+    use super::normal::{Hertz, Hooke};
+    use super::rolling::{Epsd2, NoRolling};
+    use super::tangential::{NoTangential, TangentialHistory};
+    use super::*;
+
+    /// Over 200 steps of a sliding, rolling, sticking-then-slipping contact, the pair taken
+    /// as (j, i) with [`History::reversed`] gives the forces of (i, j) with i and j
+    /// exchanged, and keeps the reversed history: what `NeighborList::renumber` relies on
+    /// when reordering swaps a pair's grains.
+    fn mirrors<N: NormalModel, T: TangentialModel, R: RollingModel>(law: ContactLaw<N, T, R>) {
+        let bi = Body {
+            v: V3::new(0.3, -0.1, 0.05),
+            w: V3::new(20.0, -5.0, 40.0),
+            r: 1e-3,
+            m: 1.1e-5,
+        };
+        let bj = Body {
+            v: V3::new(-0.2, 0.15, -0.02),
+            w: V3::new(-30.0, 10.0, 2.0),
+            r: 0.8e-3,
+            m: 5.6e-6,
+        };
+        let (mut h, mut g) = (History::default(), History::default());
+        let dt = 2e-7;
+        let mut worst: f64 = 0.0;
+        for k in 0..200 {
+            // The centres approach and the line of centres turns as the grains slide.
+            let a = 0.3 + 0.002 * k as f64;
+            let dist = 1.78e-3 - 2e-7 * (k as f64).min(80.0);
+            let d = V3::new(a.cos(), 0.2, a.sin()).normalize() * dist;
+            let f = law.pair(&d, dist, &bi, &bj, &mut h, dt);
+            let m = law.pair(&-d, dist, &bj, &bi, &mut g, dt);
+            let scale = f.f.norm() + 1e-30;
+            let tscale = f.ti.norm() + f.tj.norm() + 1e-30;
+            worst = worst
+                .max((f.f + m.f).norm() / scale)
+                .max((f.ti - m.tj).norm() / tscale)
+                .max((f.tj - m.ti).norm() / tscale);
+            let hr = h.reversed();
+            let hs = h.shear.norm() + h.roll.norm() + 1e-30;
+            worst = worst.max(((hr.shear - g.shear).norm() + (hr.roll - g.roll).norm()) / hs);
+        }
+        assert!(
+            worst < 1e-12,
+            "{}: mirror off by {worst:.2e}",
+            law.describe()
+        );
+    }
+
+    #[test]
+    fn a_pair_in_the_other_order_with_its_history_reversed_is_its_mirror() {
+        let f = Friction { mu: 0.4, mu_r: 0.1 };
+        let law = |normal| ContactLaw {
+            normal,
+            tangential: TangentialHistory,
+            rolling: Epsd2,
+            pair: f,
+            wall: f,
+        };
+        mirrors(law(Hertz::new(5e6, 0.3, 0.5)));
+        mirrors(ContactLaw {
+            normal: Hooke::new(2e3, 2.0 / 7.0, 0.6),
+            tangential: NoTangential,
+            rolling: NoRolling,
+            pair: f,
+            wall: f,
+        });
+        mirrors(ContactLaw {
+            normal: Cohesive {
+                normal: Hertz::new(5e6, 0.3, 0.5),
+                cohesion: Willett2000::new(0.072, 0.0, 1e-12),
+            },
+            tangential: TangentialHistory,
+            rolling: NoRolling,
+            pair: f,
+            wall: f,
+        });
     }
 }
