@@ -291,11 +291,14 @@ pub struct Dem {
     /// Verlet skin (m); default 0.2 mean diameters.
     pub skin: Option<f64>,
     /// Reorder the grains in memory by the neighbour search's cells at the first list build
-    /// this many steps after the last reordering (0: never); default 1000 (LAMMPS' and
-    /// LIGGGHTS' `atom_modify sort`) for a dry run stepped by the smooth DEM, and never for
-    /// an immersed or NSCD run (their coupling and contact solver keep state per grain).
-    /// A speed setting: the grains keep their numbers (the output's particle order), and the
-    /// trajectories change only by round-off (sums taken in another order).
+    /// this many steps after the last reordering (LAMMPS' and LIGGGHTS' `atom_modify sort`,
+    /// there every 1000 steps by default); 0 or absent: never. Dry runs stepped by the smooth
+    /// DEM only: the fluid coupling and the NSCD solver keep state per grain. A speed setting
+    /// for long, mixing runs whose grains outgrow the cache: on collapse_dry (17,237 grains,
+    /// prepared in spatial order) no gain beyond the machine's noise was measured
+    /// (docs/benchmarks.md, "Reordering the grains in memory"), so it is off by default. The
+    /// grains keep their numbers (the output's particle order); the trajectory changes by
+    /// round-off only (sums taken in another order).
     pub sort_every: Option<u64>,
     /// Normal contact law.
     #[serde(default)]
@@ -665,16 +668,9 @@ impl Case {
         self.grains.size.mean_diameter()
     }
 
-    /// Steps between reorderings of the grains in memory (0: never): `dem.sort_every`, or
-    /// 1000 for a dry run stepped by the smooth DEM and 0 otherwise.
+    /// Steps between reorderings of the grains in memory (0: never): `dem.sort_every`.
     pub fn grain_sort_every(&self) -> u64 {
-        self.dem
-            .sort_every
-            .unwrap_or(if self.grains_coupled() || self.nscd().is_some() {
-                0
-            } else {
-                1000
-            })
+        self.dem.sort_every.unwrap_or(0)
     }
 
     /// Whether the fluid is dense enough to be coupled to the grains (CFD-DEM): the grains

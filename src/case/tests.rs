@@ -340,16 +340,8 @@ fn hooke_bound_is_overridable_too() {
 }
 
 #[test]
-fn grain_reordering_defaults_to_every_1000_steps_dry_and_never_coupled_or_nscd() {
-    assert_eq!(Case::from_toml(SMALL).unwrap().grain_sort_every(), 1000);
-    assert_eq!(
-        Case::from_toml(&in_water(SMALL))
-            .unwrap()
-            .grain_sort_every(),
-        0
-    );
-    let nscd = Case::from_toml(&with_dem("method = \"nscd\"")).unwrap();
-    assert_eq!(nscd.grain_sort_every(), 0);
+fn grain_reordering_is_off_unless_given_and_leaves_the_packing_fingerprint() {
+    assert_eq!(Case::from_toml(SMALL).unwrap().grain_sort_every(), 0);
     let given = Case::from_toml(&with_dem("sort_every = 250")).unwrap();
     assert_eq!(given.grain_sort_every(), 250);
     // Off is accepted everywhere; the key leaves the packing's fingerprint as it was.
