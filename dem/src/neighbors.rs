@@ -152,14 +152,9 @@ impl NeighborList {
     pub fn build(&mut self, x: &[V3], r: &[f64], width: f64) {
         let n = x.len();
         let period_x = self.period_x;
-        let Bins {
-            nx,
-            ny,
-            nz,
-            cells,
-            head,
-            members,
-        } = self.bins(x, r, width);
+        let bins = self.bins(x, r, width);
+        let (nx, ny, nz) = (bins.nx, bins.ny, bins.nz);
+        let (cells, head, members) = (&bins.cells, &bins.head, &bins.members);
         let ncell = nx * ny * nz;
         let lin = |i: usize, j: usize, k: usize| (k * ny + j) * nx + i;
         // Each cell's grains in increasing index, with their positions and radii beside them
@@ -667,21 +662,32 @@ mod tests {
         v
     }
 
+    /// `n` grains placed at random in `length` × `width` × 0.02 m, radii 0.9–1.1 mm.
+    fn random_grains(
+        rng: &mut grainlab::rng::SplitMix64,
+        n: usize,
+        length: f64,
+        width: f64,
+    ) -> (Vec<V3>, Vec<f64>) {
+        let x = (0..n)
+            .map(|_| {
+                V3::new(
+                    length * rng.uniform(),
+                    width * rng.uniform(),
+                    0.02 * rng.uniform(),
+                )
+            })
+            .collect();
+        let r = (0..n).map(|_| 0.9e-3 + 0.2e-3 * rng.uniform()).collect();
+        (x, r)
+    }
+
     #[test]
     fn cell_list_finds_exactly_the_brute_force_pairs_across_the_periodic_boundary() {
         let mut rng = grainlab::rng::SplitMix64::new(3);
         for width in [0.004, 0.0075, 0.02] {
             let n = 400;
-            let x: Vec<V3> = (0..n)
-                .map(|_| {
-                    V3::new(
-                        0.03 * rng.uniform(),
-                        width * rng.uniform(),
-                        0.02 * rng.uniform(),
-                    )
-                })
-                .collect();
-            let r: Vec<f64> = (0..n).map(|_| 0.9e-3 + 0.2e-3 * rng.uniform()).collect();
+            let (x, r) = random_grains(&mut rng, n, 0.03, width);
             let mut nl = NeighborList::new(0.4e-3);
             nl.build(&x, &r, width);
             assert_eq!(
@@ -701,17 +707,8 @@ mod tests {
     fn a_list_renumbered_in_cell_order_is_the_list_of_the_reordered_grains() {
         let mut rng = grainlab::rng::SplitMix64::new(5);
         let (n, width, skin) = (400, 0.0075, 0.4e-3);
-        let mut x: Vec<V3> = (0..n)
-            .map(|_| {
-                V3::new(
-                    0.03 * rng.uniform(),
-                    width * rng.uniform(),
-                    0.02 * rng.uniform(),
-                )
-            })
-            .collect();
+        let (mut x, r) = random_grains(&mut rng, n, 0.03, width);
         x[17] = V3::new(f64::NAN, 0.0, 0.0);
-        let r: Vec<f64> = (0..n).map(|_| 0.9e-3 + 0.2e-3 * rng.uniform()).collect();
         let mut nl = NeighborList::new(skin);
         nl.build(&x, &r, width);
         for (k, h) in nl.hist.iter_mut().enumerate() {
@@ -767,16 +764,7 @@ mod tests {
             (0.029, 0.011),
         ] {
             let n = 300;
-            let x: Vec<V3> = (0..n)
-                .map(|_| {
-                    V3::new(
-                        length * rng.uniform(),
-                        width * rng.uniform(),
-                        0.02 * rng.uniform(),
-                    )
-                })
-                .collect();
-            let r: Vec<f64> = (0..n).map(|_| 0.9e-3 + 0.2e-3 * rng.uniform()).collect();
+            let (x, r) = random_grains(&mut rng, n, length, width);
             let mut nl = NeighborList::periodic_x(0.4e-3, length);
             nl.build(&x, &r, width);
             let expected = brute(&x, &r, width, 0.4e-3, Some(length));
