@@ -148,7 +148,7 @@ impl NeighborList {
     }
 
     /// Rebuild from positions `x` and radii `r` in a slab periodic in y of width `width`,
-    /// searching the cells of [`NeighborList::bins`].
+    /// searching the cells of its binning (`bins`).
     pub fn build(&mut self, x: &[V3], r: &[f64], width: f64) {
         let n = x.len();
         let period_x = self.period_x;
