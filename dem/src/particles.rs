@@ -170,10 +170,13 @@ impl Particles {
         }
         ck.put_f64s(&format!("{prefix}r"), self.r.clone());
         ck.put_f64s(&format!("{prefix}m"), self.m.clone());
-        ck.put_u64s(
-            &format!("{prefix}id"),
-            self.id.iter().map(|&i| i as u64).collect(),
-        );
+        // Only if reordered: grains in order are restored so without it.
+        if !self.in_order() {
+            ck.put_u64s(
+                &format!("{prefix}id"),
+                self.id.iter().map(|&i| i as u64).collect(),
+            );
+        }
     }
 
     /// The grains [`Particles::save`] stored under `prefix`.
@@ -197,13 +200,7 @@ impl Particles {
                 }
             }
             if ids.len() != n || seen.contains(&false) {
-                return Err(grainlab::Error::Io {
-                    path: ck.origin().display().to_string(),
-                    source: std::io::Error::new(
-                        std::io::ErrorKind::InvalidData,
-                        format!("checkpoint entry `{name}` is not a numbering of the {n} grains"),
-                    ),
-                });
+                return Err(ck.wrong(&name, &format!("a numbering of the {n} grains")));
             }
             ids.iter().map(|&i| i as u32).collect()
         } else {
@@ -219,5 +216,33 @@ impl Particles {
             m: ck.f64s_of_len(&format!("{prefix}m"), n)?.to_vec(),
             r,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Reordered grains come back with their numbers; grains in order store none and come
+    /// back numbered in order; a numbering that repeats a grain is refused by its entry.
+    #[test]
+    fn a_checkpoint_keeps_the_numbers_of_reordered_grains_and_refuses_a_bad_numbering() {
+        let x: Vec<V3> = (0..4).map(|k| V3::new(k as f64, 0.0, 0.0)).collect();
+        let mut p = Particles::new(x.clone(), vec![1e-3; 4], 2500.0);
+        let mut ck = Checkpoint::new();
+        p.save(&mut ck, "p_");
+        assert!(!ck.has("p_id"));
+        assert_eq!(Particles::restore(&ck, "p_").unwrap().id, vec![0, 1, 2, 3]);
+        p.permute(&[2, 0, 3, 1]);
+        p.save(&mut ck, "p_");
+        let back = Particles::restore(&ck, "p_").unwrap();
+        assert_eq!(back.id, vec![2, 0, 3, 1]);
+        assert_eq!(back.numbered().unwrap().x, x);
+        ck.put_u64s("p_id", vec![2, 0, 2, 1]);
+        let e = Particles::restore(&ck, "p_").unwrap_err().to_string();
+        assert!(
+            e.contains("p_id") && e.contains("numbering of the 4 grains"),
+            "{e}"
+        );
     }
 }

@@ -400,17 +400,15 @@ impl Continuum {
     /// fluid is dense (ρ_s/ρ_f below [`crate::twophase::DENSE_FLUID_RATIO`]), else
     /// `one_phase`.
     pub fn phases(&self, case: &Case) -> PhasesSpec {
-        self.phases
-            .unwrap_or_else(|| match case.fluid.properties() {
-                Some((rho, _))
-                    if case.grains.density / rho < crate::twophase::DENSE_FLUID_RATIO =>
-                {
-                    PhasesSpec::TwoFluid {
-                        contact_fraction: None,
-                    }
+        self.phases.unwrap_or_else(|| {
+            if case.grains_coupled() {
+                PhasesSpec::TwoFluid {
+                    contact_fraction: None,
                 }
-                _ => PhasesSpec::OnePhase {},
-            })
+            } else {
+                PhasesSpec::OnePhase {}
+            }
+        })
     }
 
     /// Whether a run of `case` uses the two-fluid model.

@@ -116,7 +116,8 @@ impl Checkpoint {
             .ok_or_else(|| invalid(&self.origin, format!("the checkpoint has no `{name}`")))
     }
 
-    fn wrong(&self, name: &str, what: &str) -> Error {
+    /// The error of an entry `name` that is not `what` (a type, or a value the reader needs).
+    pub fn wrong(&self, name: &str, what: &str) -> Error {
         invalid(
             &self.origin,
             format!("checkpoint entry `{name}` is not {what}"),
