@@ -204,7 +204,11 @@ fn uniform_viscosity_couette_is_exact() {
 
 #[test]
 fn viscous_matrix_is_symmetric_with_varying_viscosity_and_slip() {
-    for bc in [Boundaries::open_box(), Boundaries::periodic_channel()] {
+    let lid = Boundaries {
+        top: Boundary::Wall { velocity: 0.3 },
+        ..Boundaries::closed_box()
+    };
+    for bc in [Boundaries::open_box(), Boundaries::periodic_channel(), lid] {
         let g = Grid2 {
             nx: 5,
             nz: 4,
@@ -230,8 +234,27 @@ fn viscous_matrix_is_symmetric_with_varying_viscosity_and_slip() {
             slip: &slip,
             blocked: Some(&blocked),
         };
+        let mut v = v;
+        let full = v.full_matrix(0.01, &input);
+        // The values-only assembly gives the stencil's lower triangle, bit for bit, with and
+        // without blocked faces.
+        for blocked in [None, Some(&blocked)] {
+            let input = ViscousInput { blocked, ..input };
+            let lower: Vec<_> = v
+                .full_matrix(0.01, &input)
+                .into_iter()
+                .filter(|&(r, c, _)| c <= r)
+                .map(|(r, c, x)| (r, c, x.to_bits()))
+                .collect();
+            let assembled: Vec<_> = v
+                .assembled(0.01, &input)
+                .into_iter()
+                .map(|(r, c, x)| (r, c, x.to_bits()))
+                .collect();
+            assert_eq!(assembled, lower, "{bc:?}, blocked {}", blocked.is_some());
+        }
         let mut dense = vec![vec![0.0; v.unknowns()]; v.unknowns()];
-        for (r, c, x) in v.full_matrix(0.01, &input) {
+        for (r, c, x) in full {
             dense[r][c] += x;
         }
         for (r, row) in dense.iter().enumerate() {

@@ -78,35 +78,24 @@ pub struct Viscous {
     w_id: Vec<usize>,
     n: usize,
     solver: LinearSolver,
+    /// The stored values (lower triangle, in the stencil's order) and where each comes from.
     values: Vec<f64>,
+    terms: Vec<Term>,
+    /// (row, column) of each stored value: the blocked faces' rows and columns are zeroed.
+    pattern: Vec<(usize, usize)>,
+    /// Work: the sources of the terms.
+    sources: Vec<f64>,
 }
 
-/// Where assembled entries go.
-struct Sink<'a> {
-    values: &'a mut Vec<f64>,
-    pattern: Option<&'a mut Vec<(usize, usize)>>,
-    /// Every entry, both triangles (for the symmetry test).
-    all: Option<&'a mut Vec<(usize, usize, f64)>>,
-}
-
-impl Sink<'_> {
-    /// Adds v to A[r][c]; only the lower triangle is stored (the upper one is its mirror and
-    /// is emitted again from row c).
-    fn add(&mut self, r: usize, c: usize, v: f64) {
-        if c == NONE {
-            return;
-        }
-        if let Some(all) = self.all.as_mut() {
-            all.push((r, c, v));
-        }
-        if c > r {
-            return;
-        }
-        self.values.push(v);
-        if let Some(p) = self.pattern.as_mut() {
-            p.push((r, c));
-        }
-    }
+/// Where a stored value of the matrix comes from: `coef` times entry `src` of the sources
+/// [η at the centres | η at the corners | the diagonals of [`Viscous::diagonal`]] (the
+/// diagonals with `coef` = 1). Every off-diagonal of the stencil is a power of two times
+/// dz/dx, dx/dz or 1 times one viscosity, so `coef · η` gives the bits of the stencil's own
+/// products ((−2 η) dz/dx and the like: scaling by two is exact).
+#[derive(Debug, Clone, Copy)]
+struct Term {
+    coef: f64,
+    src: u32,
 }
 
 impl Viscous {
@@ -158,35 +147,17 @@ impl Viscous {
             // Replaced below once the pattern is known.
             solver: LinearSolver::Cholesky(Box::new(SpdSolver::new("viscous", 1, &[(0, 0)])?)),
             values: Vec::new(),
+            terms: Vec::new(),
+            pattern: Vec::new(),
+            sources: Vec::new(),
         };
-        let ones_c = vec![1.0; grid.len()];
-        let ones_n = vec![1.0; (nx + 1) * (nz + 1)];
-        let ones_u = vec![1.0; grid.len_at(Location::FaceX)];
-        let ones_w = vec![1.0; grid.len_at(Location::FaceZ)];
-        let slip = Slip::no_slip(grid);
-        let input = ViscousInput {
-            eta_centre: &ones_c,
-            eta_corner: &ones_n,
-            rho_u: &ones_u,
-            rho_w: &ones_w,
-            slip: &slip,
-            blocked: None,
-        };
-        let mut pattern = Vec::new();
-        let mut values = Vec::new();
-        let mut rhs = vec![0.0; n];
-        let zero = Velocity::zeros(grid);
-        me.assemble(
-            1.0,
-            &input,
-            &zero,
-            &mut Sink {
-                values: &mut values,
-                pattern: Some(&mut pattern),
-                all: None,
-            },
-            &mut rhs,
-        );
+        let (mut pattern, mut terms) = (Vec::new(), Vec::new());
+        me.stencil(|r, c, term| {
+            if c <= r {
+                pattern.push((r, c));
+                terms.push(term);
+            }
+        });
         let positions = |id: usize| {
             let (loc, f) = me.unknown_face(id).expect("id < n");
             let ni = grid.shape(loc).0;
@@ -194,6 +165,10 @@ impl Viscous {
         };
         let solver = LinearSolver::new(method, "viscous", n, &pattern, positions, OVER_CORRECTION)?;
         me.solver = solver;
+        me.values = vec![0.0; terms.len()];
+        me.terms = terms;
+        me.pattern = pattern;
+        me.sources = vec![0.0; grid.len() + (nx + 1) * (nz + 1) + n];
         Ok(me)
     }
 
@@ -226,14 +201,117 @@ impl Viscous {
         self.w_id[self.grid.idx_at(Location::FaceZ, i as usize, k)]
     }
 
-    /// Builds the matrix (into `sink`, in a fixed order) and the right-hand side ρ_f A u*/Δt
-    /// plus the moving-wall terms.
-    fn assemble(
+    /// Whether unknown `id` is a blocked face (never for NONE).
+    fn is_blocked(&self, blocked: Option<&Blocked>, id: usize) -> bool {
+        match blocked {
+            Some(b) if id != NONE => {
+                if id < self.n_u() {
+                    b.u[self.face_of_u(id)]
+                } else {
+                    b.w[self.face_of_w(id)]
+                }
+            }
+            _ => false,
+        }
+    }
+
+    /// Every entry of the matrix, both triangles, row by row in a fixed order (each row's
+    /// off-diagonals, then its diagonal): `visit(row, column, term)` for each column that is
+    /// an unknown. The pattern only; the values are [`Term`]s of the sources.
+    fn stencil(&self, mut visit: impl FnMut(usize, usize, Term)) {
+        let g = &self.grid;
+        let (nx, nz) = (g.nx, g.nz);
+        let (cx, cz) = (g.dz / g.dx, g.dx / g.dz);
+        let periodic = self.bc.periodic_x();
+        let centres = g.len();
+        let diagonals = (centres + (nx + 1) * (nz + 1)) as u32;
+        let centre = |i: isize, k: usize, coef: f64| Term {
+            coef,
+            src: g.idx(i.rem_euclid(nx as isize) as usize, k) as u32,
+        };
+        let corner = |i: usize, k: usize, coef: f64| Term {
+            coef,
+            src: (centres + k * (nx + 1) + i) as u32,
+        };
+        let mut emit = |r: usize, c: usize, t: Term| {
+            if c != NONE {
+                visit(r, c, t);
+            }
+        };
+        // x momentum.
+        for k in 0..nz {
+            let range = if periodic { 0..nx } else { 1..nx };
+            for i in range {
+                let r = self.u_id[g.idx_at(Location::FaceX, i, k)];
+                let ii = i as isize;
+                emit(r, self.uid(ii + 1, k), centre(ii, k, -2.0 * cx));
+                emit(r, self.uid(ii - 1, k), centre(ii - 1, k, -2.0 * cx));
+                // Top corner (i, k + 1).
+                if k + 1 < nz {
+                    let up = self.u_id[g.idx_at(Location::FaceX, i, k + 1)];
+                    emit(r, up, corner(i, k + 1, -cz));
+                    emit(r, self.wid(ii, k + 1), corner(i, k + 1, -1.0));
+                    emit(r, self.wid(ii - 1, k + 1), corner(i, k + 1, 1.0));
+                }
+                // Bottom corner (i, k).
+                if k > 0 {
+                    let down = self.u_id[g.idx_at(Location::FaceX, i, k - 1)];
+                    emit(r, down, corner(i, k, -cz));
+                    emit(r, self.wid(ii, k), corner(i, k, 1.0));
+                    emit(r, self.wid(ii - 1, k), corner(i, k, -1.0));
+                }
+                emit(
+                    r,
+                    r,
+                    Term {
+                        coef: 1.0,
+                        src: diagonals + r as u32,
+                    },
+                );
+            }
+        }
+        // z momentum.
+        for k in 1..nz {
+            for i in 0..nx {
+                let r = self.w_id[g.idx_at(Location::FaceZ, i, k)];
+                let ii = i as isize;
+                let up = self.w_id[g.idx_at(Location::FaceZ, i, k + 1)];
+                emit(r, up, centre(ii, k, -2.0 * cz));
+                let down = self.w_id[g.idx_at(Location::FaceZ, i, k - 1)];
+                emit(r, down, centre(ii, k - 1, -2.0 * cz));
+                // Right corner (i + 1, k).
+                if i + 1 < nx || periodic {
+                    emit(r, self.wid(ii + 1, k), corner(i + 1, k, -cx));
+                    emit(r, self.uid(ii + 1, k), corner(i + 1, k, -1.0));
+                    emit(r, self.uid_below(ii + 1, k), corner(i + 1, k, 1.0));
+                }
+                // Left corner (i, k).
+                if i > 0 || periodic {
+                    emit(r, self.wid(ii - 1, k), corner(i, k, -cx));
+                    emit(r, self.uid(ii, k), corner(i, k, 1.0));
+                    emit(r, self.uid_below(ii, k), corner(i, k, -1.0));
+                }
+                emit(
+                    r,
+                    r,
+                    Term {
+                        coef: 1.0,
+                        src: diagonals + r as u32,
+                    },
+                );
+            }
+        }
+    }
+
+    /// Each row's diagonal (the mass term ρ_f A/Δt, the viscous terms and the walls' slip
+    /// conductances; max(ρ_f A/Δt, 1) on a blocked face) and its right-hand side ρ_f A u*/Δt
+    /// plus the moving-wall terms (0 on a blocked face).
+    fn diagonal(
         &self,
         dt: f64,
         inp: &ViscousInput,
         star: &Velocity,
-        sink: &mut Sink,
+        diag: &mut [f64],
         rhs: &mut [f64],
     ) {
         let g = &self.grid;
@@ -245,34 +323,6 @@ impl Viscous {
         let wrap = |i: isize| i.rem_euclid(nx as isize) as usize;
         let eta_c = |i: isize, k: usize| inp.eta_centre[g.idx(wrap(i), k)];
         let eta_n = |i: usize, k: usize| inp.eta_corner[k * (nx + 1) + i];
-        let blocked_u = |id: usize| -> bool {
-            inp.blocked
-                .is_some_and(|b| id != NONE && b.u[self.face_of_u(id)])
-        };
-        let blocked_w = |id: usize| -> bool {
-            inp.blocked
-                .is_some_and(|b| id != NONE && b.w[self.face_of_w(id)])
-        };
-        let is_blocked = |id: usize| -> bool {
-            if id == NONE {
-                return false;
-            }
-            if id < self.n_u() {
-                blocked_u(id)
-            } else {
-                blocked_w(id)
-            }
-        };
-        // Every row: its entries in a fixed order, blocked rows and columns zeroed.
-        let emit = |sink: &mut Sink, r: usize, c: usize, v: f64| {
-            let v = if is_blocked(r) || is_blocked(c) {
-                0.0
-            } else {
-                v
-            };
-            sink.add(r, c, v);
-        };
-
         // x momentum.
         for k in 0..nz {
             let range = if periodic { 0..nx } else { 1..nx };
@@ -281,112 +331,93 @@ impl Viscous {
                 let r = self.u_id[f];
                 let ii = i as isize;
                 let m = inp.rho_u[f] * area / dt;
-                let mut diag = m;
-                let blocked = is_blocked(r);
+                let mut d = m;
+                let blocked = self.is_blocked(inp.blocked, r);
                 rhs[r] = if blocked { 0.0 } else { m * star.u[f] };
                 let (el, er) = (eta_c(ii - 1, k), eta_c(ii, k));
-                diag += 2.0 * (el + er) * cx;
-                emit(sink, r, self.uid(ii + 1, k), -2.0 * er * cx);
-                emit(sink, r, self.uid(ii - 1, k), -2.0 * el * cx);
-                // Top corner (i, k + 1).
+                d += 2.0 * (el + er) * cx;
                 if k + 1 < nz {
-                    let e = eta_n(i, k + 1);
-                    diag += e * cz;
-                    emit(
-                        sink,
-                        r,
-                        self.u_id[g.idx_at(Location::FaceX, i, k + 1)],
-                        -e * cz,
-                    );
-                    emit(sink, r, self.wid(ii, k + 1), -e);
-                    emit(sink, r, self.wid(ii - 1, k + 1), e);
+                    d += eta_n(i, k + 1) * cz;
                 } else if let Boundary::Wall { velocity } = self.bc.top {
                     let kappa = inp.slip.conductance(eta_n(i, nz), inp.slip.top[i], dz);
-                    diag += kappa * dx;
+                    d += kappa * dx;
                     if !blocked {
                         rhs[r] += kappa * velocity * dx;
                     }
                 }
-                // Bottom corner (i, k).
                 if k > 0 {
-                    let e = eta_n(i, k);
-                    diag += e * cz;
-                    emit(
-                        sink,
-                        r,
-                        self.u_id[g.idx_at(Location::FaceX, i, k - 1)],
-                        -e * cz,
-                    );
-                    emit(sink, r, self.wid(ii, k), e);
-                    emit(sink, r, self.wid(ii - 1, k), -e);
+                    d += eta_n(i, k) * cz;
                 } else {
                     let kappa = inp.slip.conductance(eta_n(i, 0), inp.slip.bottom[i], dz);
-                    diag += kappa * dx;
+                    d += kappa * dx;
                     if !blocked {
                         rhs[r] += kappa * self.bc.bottom.wall_velocity() * dx;
                     }
                 }
-                sink.add(r, r, if blocked { m.max(1.0) } else { diag });
+                diag[r] = if blocked { m.max(1.0) } else { d };
             }
         }
-
         // z momentum.
         for k in 1..nz {
             for i in 0..nx {
                 let f = g.idx_at(Location::FaceZ, i, k);
                 let r = self.w_id[f];
-                let ii = i as isize;
                 let m = inp.rho_w[f] * area / dt;
-                let mut diag = m;
-                let blocked = is_blocked(r);
+                let mut d = m;
+                let blocked = self.is_blocked(inp.blocked, r);
                 rhs[r] = if blocked { 0.0 } else { m * star.w[f] };
                 let (ed, eu) = (inp.eta_centre[g.idx(i, k - 1)], inp.eta_centre[g.idx(i, k)]);
-                diag += 2.0 * ed * cz;
+                d += 2.0 * ed * cz;
                 if k + 1 < nz || self.bc.top != Boundary::Open {
-                    diag += 2.0 * eu * cz;
+                    d += 2.0 * eu * cz;
                 }
-                emit(
-                    sink,
-                    r,
-                    self.w_id[g.idx_at(Location::FaceZ, i, k + 1)],
-                    -2.0 * eu * cz,
-                );
-                emit(
-                    sink,
-                    r,
-                    self.w_id[g.idx_at(Location::FaceZ, i, k - 1)],
-                    -2.0 * ed * cz,
-                );
-                // Right corner (i + 1, k).
                 if i + 1 < nx || periodic {
-                    let e = eta_n(i + 1, k);
-                    diag += e * cx;
-                    emit(sink, r, self.wid(ii + 1, k), -e * cx);
-                    emit(sink, r, self.uid(ii + 1, k), -e);
-                    emit(sink, r, self.uid_below(ii + 1, k), e);
+                    d += eta_n(i + 1, k) * cx;
                 } else {
                     let kappa = inp.slip.conductance(eta_n(nx, k), inp.slip.right[k], dx);
-                    diag += kappa * dz;
+                    d += kappa * dz;
                     if !blocked {
                         rhs[r] += kappa * self.bc.right.wall_velocity() * dz;
                     }
                 }
-                // Left corner (i, k).
                 if i > 0 || periodic {
-                    let e = eta_n(i, k);
-                    diag += e * cx;
-                    emit(sink, r, self.wid(ii - 1, k), -e * cx);
-                    emit(sink, r, self.uid(ii, k), e);
-                    emit(sink, r, self.uid_below(ii, k), -e);
+                    d += eta_n(i, k) * cx;
                 } else {
                     let kappa = inp.slip.conductance(eta_n(0, k), inp.slip.left[k], dx);
-                    diag += kappa * dz;
+                    d += kappa * dz;
                     if !blocked {
                         rhs[r] += kappa * self.bc.left.wall_velocity() * dz;
                     }
                 }
-                sink.add(r, r, if blocked { m.max(1.0) } else { diag });
+                diag[r] = if blocked { m.max(1.0) } else { d };
             }
+        }
+    }
+
+    /// The stored values (into `self.values`, the lower triangle in the stencil's order,
+    /// blocked rows and columns zeroed) and the right-hand side (into `rhs`).
+    fn assemble(&mut self, dt: f64, inp: &ViscousInput, star: &Velocity, rhs: &mut [f64]) {
+        let mut sources = std::mem::take(&mut self.sources);
+        let (centres, rest) = sources.split_at_mut(inp.eta_centre.len());
+        let (corners, diag) = rest.split_at_mut(inp.eta_corner.len());
+        centres.copy_from_slice(inp.eta_centre);
+        corners.copy_from_slice(inp.eta_corner);
+        self.diagonal(dt, inp, star, diag, rhs);
+        for (v, t) in self.values.iter_mut().zip(&self.terms) {
+            *v = t.coef * sources[t.src as usize];
+        }
+        self.sources = sources;
+        if inp.blocked.is_some() {
+            let diagonals = (inp.eta_centre.len() + inp.eta_corner.len()) as u32;
+            let mut values = std::mem::take(&mut self.values);
+            let entries = values.iter_mut().zip(&self.terms).zip(&self.pattern);
+            for ((v, t), &(r, c)) in entries {
+                let off = t.src < diagonals;
+                if off && (self.is_blocked(inp.blocked, r) || self.is_blocked(inp.blocked, c)) {
+                    *v = 0.0;
+                }
+            }
+            self.values = values;
         }
     }
 
@@ -462,21 +493,8 @@ impl Viscous {
             )));
         }
         let mut rhs = vec![0.0; self.n];
-        let mut values = std::mem::take(&mut self.values);
-        values.clear();
-        self.assemble(
-            params.dt,
-            input,
-            vel,
-            &mut Sink {
-                values: &mut values,
-                pattern: None,
-                all: None,
-            },
-            &mut rhs,
-        );
-        self.solver.factor(&values)?;
-        self.values = values;
+        self.assemble(params.dt, input, vel, &mut rhs);
+        self.solver.factor(&self.values)?;
         let mut guess = vec![0.0; self.n];
         if matches!(self.solver, LinearSolver::Multigrid(_)) {
             let from = start.unwrap_or(vel);
@@ -520,23 +538,38 @@ impl Viscous {
 
 #[cfg(test)]
 impl Viscous {
-    /// Every matrix entry (row, col, value), both triangles, duplicates not summed.
+    /// Every matrix entry (row, col, value), both triangles, duplicates not summed, from the
+    /// stencil and the sources themselves (not from [`Viscous::assemble`]'s values).
     pub(crate) fn full_matrix(&self, dt: f64, input: &ViscousInput) -> Vec<(usize, usize, f64)> {
-        let mut all = Vec::new();
-        let mut values = Vec::new();
+        let mut sources = [input.eta_centre, input.eta_corner].concat();
+        let start = sources.len();
+        sources.resize(start + self.n, 0.0);
         let mut rhs = vec![0.0; self.n];
         let zero = Velocity::zeros(&self.grid);
-        self.assemble(
-            dt,
-            input,
-            &zero,
-            &mut Sink {
-                values: &mut values,
-                pattern: None,
-                all: Some(&mut all),
-            },
-            &mut rhs,
-        );
+        self.diagonal(dt, input, &zero, &mut sources[start..], &mut rhs);
+        let mut all = Vec::new();
+        self.stencil(|r, c, t| {
+            let blocked = (t.src as usize) < start
+                && (self.is_blocked(input.blocked, r) || self.is_blocked(input.blocked, c));
+            let v = if blocked {
+                0.0
+            } else {
+                t.coef * sources[t.src as usize]
+            };
+            all.push((r, c, v));
+        });
         all
+    }
+
+    /// The stored values [`Viscous::assemble`] gives, with their (row, column).
+    pub(crate) fn assembled(&mut self, dt: f64, input: &ViscousInput) -> Vec<(usize, usize, f64)> {
+        let mut rhs = vec![0.0; self.n];
+        let zero = Velocity::zeros(&self.grid);
+        self.assemble(dt, input, &zero, &mut rhs);
+        self.pattern
+            .iter()
+            .zip(&self.values)
+            .map(|(&(r, c), &v)| (r, c, v))
+            .collect()
     }
 }
