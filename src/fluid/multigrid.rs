@@ -881,6 +881,45 @@ impl Multigrid {
                 fine[b] += v;
             }
         }
+        self.coarsen()?;
+        self.given.extend_from_slice(values);
+        Ok(())
+    }
+
+    /// (row, column) of each stored value of the finest level: both triangles, row by row,
+    /// columns ascending; the order in which [`Multigrid::factor_values`] takes them.
+    pub fn pattern(&self) -> Vec<(usize, usize)> {
+        let lv = &self.levels[0];
+        (0..lv.n)
+            .flat_map(|r| {
+                lv.col[lv.row_ptr[r]..lv.row_ptr[r + 1]]
+                    .iter()
+                    .map(move |&c| (r, c as usize))
+            })
+            .collect()
+    }
+
+    /// [`Multigrid::factor`] with the finest level's values written in place by `fill`, in
+    /// the order of [`Multigrid::pattern`] (both triangles: the caller keeps them
+    /// symmetric), instead of scattered from the lower-triangle entries. No copy is kept, so
+    /// a later [`Multigrid::factor`] builds the hierarchy again.
+    pub fn factor_values(&mut self, fill: impl FnOnce(&mut [f64])) -> Result<(), SolveError> {
+        self.coarse = None;
+        self.given.clear();
+        let lv = &mut self.levels[0];
+        fill(&mut lv.val);
+        if let Some(j) = lv.val.iter().position(|v| !v.is_finite()) {
+            return Err(SolveError::NonFinite {
+                system: self.name.clone(),
+                row: lv.row_ptr.partition_point(|&p| p <= j) - 1,
+            });
+        }
+        self.coarsen()
+    }
+
+    /// The coarse levels of the finest level's values, their 1/diagonals and the coarsest
+    /// level's dense factor.
+    fn coarsen(&mut self) -> Result<(), SolveError> {
         let not_pd = |detail: String| SolveError::NotPositiveDefinite {
             system: self.name.clone(),
             detail,
@@ -925,7 +964,6 @@ impl Multigrid {
             Dense::factor(last)
                 .ok_or_else(|| not_pd(format!("coarsest level ({} unknowns)", last.n)))?,
         );
-        self.given.extend_from_slice(values);
         Ok(())
     }
 

@@ -1,5 +1,6 @@
 //! Convergence ladders of the MAC solver against exact Newtonian solutions, and the
 //! properties the rest of grainlab relies on (symmetry, rest, divergence).
+use super::multigrid::Multigrid;
 use super::*;
 use crate::grid::{Grid2, Location};
 
@@ -266,6 +267,64 @@ fn viscous_matrix_is_symmetric_with_varying_viscosity_and_slip() {
                 );
             }
         }
+    }
+}
+
+/// Multigrid's finest level, filled in place by the viscous assembly, holds the values the
+/// scatter of the lower-triangle entries gives (A x the same bits), with and without
+/// blocked faces.
+#[test]
+fn the_viscous_values_in_place_are_those_of_the_entries() {
+    let g = Grid2 {
+        nx: 24,
+        nz: 24,
+        dx: 0.01,
+        dz: 0.02,
+    };
+    let bc = Boundaries::open_box();
+    let mut v = Viscous::with_method(&g, &bc, SolverMethod::Multigrid).unwrap();
+    let n = v.unknowns();
+    let eta_c: Vec<f64> = (0..g.len())
+        .map(|c| 1e-3 + (c as f64 * 0.37).sin().abs() * 1e4)
+        .collect();
+    let eta_n = corner_viscosity_harmonic(&g, &bc, &eta_c);
+    let rho_u = vec![1.5e3; g.len_at(Location::FaceX)];
+    let rho_w = vec![1.2; g.len_at(Location::FaceZ)];
+    let slip = Slip::uniform(&g, 50.0);
+    let gate = Blocked::gate(&g, 7);
+    let x: Vec<f64> = (0..n).map(|j| (j as f64 * 0.71).cos()).collect();
+    let positions: Vec<_> = (0..n)
+        .map(|id| {
+            let (loc, f) = v.unknown_face(id).unwrap();
+            let ni = g.shape(loc).0;
+            (u8::from(loc == Location::FaceZ), f % ni, f / ni)
+        })
+        .collect();
+    for blocked in [None, Some(&gate)] {
+        let input = ViscousInput {
+            eta_centre: &eta_c,
+            eta_corner: &eta_n,
+            rho_u: &rho_u,
+            rho_w: &rho_w,
+            slip: &slip,
+            blocked,
+        };
+        let lower: Vec<_> = v
+            .full_matrix(1e-3, &input)
+            .into_iter()
+            .filter(|&(r, c, _)| c <= r)
+            .collect();
+        let entries: Vec<_> = lower.iter().map(|&(r, c, _)| (r, c)).collect();
+        let values: Vec<_> = lower.iter().map(|&(_, _, a)| a).collect();
+        let mut reference = Multigrid::new("reference", n, &entries, &positions, 1.3).unwrap();
+        reference.factor(&values).unwrap();
+        let mut want = vec![0.0; n];
+        reference.apply(&x, &mut want);
+        let got = v
+            .applied(1e-3, &input, &x)
+            .expect("multigrid fills in place");
+        let bits = |y: &[f64]| y.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&got), bits(&want), "blocked {}", blocked.is_some());
     }
 }
 

@@ -85,6 +85,10 @@ pub struct Viscous {
     pattern: Vec<(usize, usize)>,
     /// Work: the sources of the terms.
     sources: Vec<f64>,
+    /// The terms and (row, column) of multigrid's finest level, both triangles in its order
+    /// ([`super::multigrid::Multigrid::pattern`]), filled in place; `None` for the direct
+    /// solve (or a pattern with duplicate entries).
+    in_place: Option<(Vec<Term>, Vec<(usize, usize)>)>,
 }
 
 /// Where a stored value of the matrix comes from: `coef` times entry `src` of the sources
@@ -96,6 +100,32 @@ pub struct Viscous {
 struct Term {
     coef: f64,
     src: u32,
+}
+
+/// The values of one assembly: the terms' sources, where the diagonals begin among them,
+/// and which unknowns are blocked faces (if any is).
+struct Fill<'a> {
+    sources: &'a [f64],
+    diagonals: u32,
+    blocked: Option<&'a [bool]>,
+}
+
+impl Fill<'_> {
+    /// values_j = base + coef_j · source_j, and 0 for an off-diagonal in a blocked face's row
+    /// or column. base −0 keeps each product's bits; +0 turns a −0 into +0, as the sums
+    /// from 0 of [`super::multigrid::Multigrid::factor`] do.
+    fn values(&self, values: &mut [f64], terms: &[Term], pattern: &[(usize, usize)], base: f64) {
+        for (v, t) in values.iter_mut().zip(terms) {
+            *v = base + t.coef * self.sources[t.src as usize];
+        }
+        if let Some(b) = self.blocked {
+            for ((v, t), &(r, c)) in values.iter_mut().zip(terms).zip(pattern) {
+                if t.src < self.diagonals && (b[r] || b[c]) {
+                    *v = 0.0;
+                }
+            }
+        }
+    }
 }
 
 impl Viscous {
@@ -150,6 +180,7 @@ impl Viscous {
             terms: Vec::new(),
             pattern: Vec::new(),
             sources: Vec::new(),
+            in_place: None,
         };
         let (mut pattern, mut terms) = (Vec::new(), Vec::new());
         me.stencil(|r, c, term| {
@@ -169,6 +200,22 @@ impl Viscous {
         me.terms = terms;
         me.pattern = pattern;
         me.sources = vec![0.0; grid.len() + (nx + 1) * (nz + 1) + n];
+        if let LinearSolver::Multigrid(mg) = &me.solver {
+            let mut of = std::collections::HashMap::with_capacity(me.pattern.len());
+            let unique = me
+                .pattern
+                .iter()
+                .enumerate()
+                .all(|(j, &rc)| of.insert(rc, j).is_none());
+            if unique {
+                let fine = mg.pattern();
+                let terms = fine
+                    .iter()
+                    .map(|&(r, c)| me.terms[of[&(r.max(c), r.min(c))]])
+                    .collect();
+                me.in_place = Some((terms, fine));
+            }
+        }
         Ok(me)
     }
 
@@ -394,31 +441,43 @@ impl Viscous {
         }
     }
 
-    /// The stored values (into `self.values`, the lower triangle in the stencil's order,
-    /// blocked rows and columns zeroed) and the right-hand side (into `rhs`).
-    fn assemble(&mut self, dt: f64, inp: &ViscousInput, star: &Velocity, rhs: &mut [f64]) {
+    /// The matrix (into the solver: multigrid's finest level takes its values in place, in
+    /// its own order; otherwise `self.values`, the lower triangle in the stencil's order) and
+    /// the right-hand side (into `rhs`).
+    fn assemble(
+        &mut self,
+        dt: f64,
+        inp: &ViscousInput,
+        star: &Velocity,
+        rhs: &mut [f64],
+    ) -> Result<(), SolveError> {
         let mut sources = std::mem::take(&mut self.sources);
         let (centres, rest) = sources.split_at_mut(inp.eta_centre.len());
         let (corners, diag) = rest.split_at_mut(inp.eta_corner.len());
         centres.copy_from_slice(inp.eta_centre);
         corners.copy_from_slice(inp.eta_corner);
         self.diagonal(dt, inp, star, diag, rhs);
-        for (v, t) in self.values.iter_mut().zip(&self.terms) {
-            *v = t.coef * sources[t.src as usize];
-        }
-        self.sources = sources;
-        if inp.blocked.is_some() {
-            let diagonals = (inp.eta_centre.len() + inp.eta_corner.len()) as u32;
-            let mut values = std::mem::take(&mut self.values);
-            let entries = values.iter_mut().zip(&self.terms).zip(&self.pattern);
-            for ((v, t), &(r, c)) in entries {
-                let off = t.src < diagonals;
-                if off && (self.is_blocked(inp.blocked, r) || self.is_blocked(inp.blocked, c)) {
-                    *v = 0.0;
-                }
+        let blocked: Option<Vec<bool>> = inp.blocked.map(|_| {
+            (0..self.n)
+                .map(|id| self.is_blocked(inp.blocked, id))
+                .collect()
+        });
+        let fill = Fill {
+            sources: &sources,
+            diagonals: (inp.eta_centre.len() + inp.eta_corner.len()) as u32,
+            blocked: blocked.as_deref(),
+        };
+        let result = match (&mut self.solver, &self.in_place) {
+            (LinearSolver::Multigrid(mg), Some((terms, pattern))) => {
+                mg.factor_values(|v| fill.values(v, terms, pattern, 0.0))
             }
-            self.values = values;
-        }
+            (solver, _) => {
+                fill.values(&mut self.values, &self.terms, &self.pattern, -0.0);
+                solver.factor(&self.values)
+            }
+        };
+        self.sources = sources;
+        result
     }
 
     /// The unknown of x face (i, k − 1).
@@ -493,8 +552,7 @@ impl Viscous {
             )));
         }
         let mut rhs = vec![0.0; self.n];
-        self.assemble(params.dt, input, vel, &mut rhs);
-        self.solver.factor(&self.values)?;
+        self.assemble(params.dt, input, vel, &mut rhs)?;
         let mut guess = vec![0.0; self.n];
         if matches!(self.solver, LinearSolver::Multigrid(_)) {
             let from = start.unwrap_or(vel);
@@ -559,6 +617,20 @@ impl Viscous {
             all.push((r, c, v));
         });
         all
+    }
+
+    /// A x for the matrix [`Viscous::assemble`] gives multigrid (in place, on its finest
+    /// level); `None` for the direct solve.
+    pub(crate) fn applied(&mut self, dt: f64, input: &ViscousInput, x: &[f64]) -> Option<Vec<f64>> {
+        let mut rhs = vec![0.0; self.n];
+        let zero = Velocity::zeros(&self.grid);
+        self.assemble(dt, input, &zero, &mut rhs).unwrap();
+        let mut y = vec![0.0; self.n];
+        match &self.solver {
+            LinearSolver::Multigrid(mg) if self.in_place.is_some() => mg.apply(x, &mut y),
+            _ => return None,
+        }
+        Some(y)
     }
 
     /// The stored values [`Viscous::assemble`] gives, with their (row, column).
