@@ -88,7 +88,7 @@ pub struct Viscous {
     /// The terms and (row, column) of multigrid's finest level, both triangles in its order
     /// ([`super::multigrid::Multigrid::pattern`]), filled in place; `None` for the direct
     /// solve (or a pattern with duplicate entries).
-    in_place: Option<(Vec<Term>, Vec<(usize, usize)>)>,
+    in_place: Option<InPlace>,
 }
 
 /// Where a stored value of the matrix comes from: `coef` times entry `src` of the sources
@@ -101,6 +101,9 @@ struct Term {
     coef: f64,
     src: u32,
 }
+
+/// Multigrid's finest level: each stored value's term and (row, column).
+type InPlace = (Vec<Term>, Vec<(usize, usize)>);
 
 /// The values of one assembly: the terms' sources, where the diagonals begin among them,
 /// and which unknowns are blocked faces (if any is).
