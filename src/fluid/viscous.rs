@@ -636,11 +636,16 @@ impl Viscous {
         Some(y)
     }
 
-    /// The stored values [`Viscous::assemble`] gives, with their (row, column).
+    /// The stored values [`Viscous::assemble`] gives the direct solve, with their (row,
+    /// column).
     pub(crate) fn assembled(&mut self, dt: f64, input: &ViscousInput) -> Vec<(usize, usize, f64)> {
+        assert!(
+            self.in_place.is_none(),
+            "multigrid takes the values in place"
+        );
         let mut rhs = vec![0.0; self.n];
         let zero = Velocity::zeros(&self.grid);
-        self.assemble(dt, input, &zero, &mut rhs);
+        self.assemble(dt, input, &zero, &mut rhs).unwrap();
         self.pattern
             .iter()
             .zip(&self.values)
