@@ -21,6 +21,12 @@
 //! from u*). Walls enter through the Navier slip conductance κ of [`super::boundary`] (a
 //! diagonal term); at an open top σ_xz = 0 and σ_zz = 0 in the top cell (its top w follows
 //! the one below, and is left to the projection).
+//!
+//! The pattern is fixed when the stage is built (`Viscous::stencil`): every stored
+//! off-diagonal is one viscosity times a constant, so an assembly only evaluates those terms
+//! and the rows' diagonals (`Viscous::diagonal`: mass, viscous and wall-slip terms), and
+//! writes multigrid's finest level in place
+//! ([`super::multigrid::Multigrid::factor_values`]).
 use super::boundary::{Blocked, Boundaries, Boundary, Slip};
 use super::sparse::{LinearSolver, SolveError, SolveInfo, SolverMethod, SolverParams, SpdSolver};
 use super::Velocity;
