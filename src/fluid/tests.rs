@@ -293,13 +293,7 @@ fn the_viscous_values_in_place_are_those_of_the_entries() {
     let slip = Slip::uniform(&g, 50.0);
     let gate = Blocked::gate(&g, 7);
     let x: Vec<f64> = (0..n).map(|j| (j as f64 * 0.71).cos()).collect();
-    let positions: Vec<_> = (0..n)
-        .map(|id| {
-            let (loc, f) = v.unknown_face(id).unwrap();
-            let ni = g.shape(loc).0;
-            (u8::from(loc == Location::FaceZ), f % ni, f / ni)
-        })
-        .collect();
+    let positions: Vec<_> = (0..n).map(|id| v.position(id)).collect();
     for blocked in [None, Some(&gate)] {
         let input = ViscousInput {
             eta_centre: &eta_c,

@@ -28,6 +28,7 @@
 //! writes multigrid's finest level in place
 //! ([`super::multigrid::Multigrid::factor_values`]).
 use super::boundary::{Blocked, Boundaries, Boundary, Slip};
+use super::multigrid::Position;
 use super::sparse::{LinearSolver, SolveError, SolveInfo, SolverMethod, SolverParams, SpdSolver};
 use super::Velocity;
 use crate::grid::{Grid2, Location};
@@ -198,11 +199,7 @@ impl Viscous {
                 terms.push(term);
             }
         });
-        let positions = |id: usize| {
-            let (loc, f) = me.unknown_face(id).expect("id < n");
-            let ni = grid.shape(loc).0;
-            (u8::from(loc == Location::FaceZ), f % ni, f / ni)
-        };
+        let positions = |id: usize| me.position(id);
         let solver = LinearSolver::new(method, "viscous", n, &pattern, positions, OVER_CORRECTION)?;
         me.solver = solver;
         me.values = vec![0.0; terms.len()];
@@ -231,6 +228,14 @@ impl Viscous {
     /// Number of unknowns (open faces).
     pub fn unknowns(&self) -> usize {
         self.n
+    }
+
+    /// The grid position of unknown `id` < n for multigrid's coarsening: (0, i, k) for the x
+    /// face (i, k), (1, i, k) for the z face (i, k).
+    pub(crate) fn position(&self, id: usize) -> Position {
+        let (loc, f) = self.unknown_face(id).expect("id < n");
+        let ni = self.grid.shape(loc).0;
+        (u8::from(loc == Location::FaceZ), f % ni, f / ni)
     }
 
     fn uid(&self, i: isize, k: usize) -> usize {
