@@ -85,7 +85,8 @@ pub struct Viscous {
     w_id: Vec<usize>,
     n: usize,
     solver: LinearSolver,
-    /// The stored values (lower triangle, in the stencil's order) and where each comes from.
+    /// The stored values (lower triangle, in the stencil's order) and where each comes from
+    /// (all three empty when multigrid takes the values in place).
     values: Vec<f64>,
     terms: Vec<Term>,
     /// (row, column) of each stored value: the blocked faces' rows and columns are zeroed.
@@ -220,6 +221,10 @@ impl Viscous {
                     .map(|&(r, c)| me.terms[of[&(r.max(c), r.min(c))]])
                     .collect();
                 me.in_place = Some((terms, fine));
+                // The lower triangle in the stencil's order is then never assembled.
+                me.values = Vec::new();
+                me.terms = Vec::new();
+                me.pattern = Vec::new();
             }
         }
         Ok(me)
